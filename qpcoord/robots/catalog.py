@@ -1,0 +1,124 @@
+"""The robot catalog: the four robots of the paper, as planar footprints with drive limits.
+
+Numbers and their sources (rounded; the paper gives none, so they come from the makers' data
+sheets as archived for these 2000s-era robots):
+
+* **bullwinkle** -- CMU's mobile manipulator (paper Fig. 1): a skid-steered base carrying a
+  five-joint arm. Base footprint radius 0.45 m and ~0.5 m/s top speed as in DESIGN.md; track
+  width 0.50 m, wheel-speed bound 0.6 m/s. Height of the base body 0.55 m; the arm reaches ~1 m.
+* **xavier** -- CMU's Xavier on an RWI B24 synchro-drive base: 24 in (0.61 m) diameter, ~0.9 m
+  tall, ~0.6 m/s. Synchro-drive steers all wheels together, so the base moves in any direction:
+  holonomic for planning.
+* **scout2** -- Nomad Super Scout II: 41 cm (0.41 m) diameter, 35 cm tall, differential drive,
+  ~1.0 m/s top speed.
+* **peoplebot** -- ActivMedia PeopleBot DX: 47 x 38 cm body, modelled as a disc of radius 0.30 m
+  (it covers the rectangle's half-diagonal 0.30 m), ~1.1 m tall, ~0.8 m/s.
+
+Turn-rate and acceleration limits are conservative values for indoor operation at these speeds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+
+class Drive(str, Enum):
+    """How a base moves."""
+
+    HOLONOMIC = "holonomic"
+    DIFFERENTIAL = "differential"
+    SKID_STEER = "skid-steer"
+
+    @property
+    def is_nonholonomic(self) -> bool:
+        return self is not Drive.HOLONOMIC
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """A catalog robot: planar footprint (vertical cylinder) and drive limits.
+
+    Attributes:
+        name: catalog key.
+        drive: holonomic, differential or skid-steer.
+        radius_m: footprint disc radius; the base control point's share of the body.
+        height_m: height of the cylinder other robots' arm control points are checked against.
+        v_max_mps: top linear speed.
+        omega_max_radps: top turn rate (unused for holonomic bases).
+        a_max_mps2: linear acceleration bound.
+        alpha_max_radps2: angular acceleration bound.
+        track_m: distance B between left and right wheels (skid-steer and differential).
+        wheel_speed_max_mps: skid-steer wheel-speed bound, ``|v +- omega B/2| <= v_w``.
+        arm_dof: number of arm joints (0 for a bare base).
+    """
+
+    name: str
+    drive: Drive
+    radius_m: float
+    height_m: float
+    v_max_mps: float
+    omega_max_radps: float
+    a_max_mps2: float
+    alpha_max_radps2: float
+    track_m: float = 0.0
+    wheel_speed_max_mps: float = float("inf")
+    arm_dof: int = 0
+
+
+CATALOG: dict[str, RobotModel] = {
+    "bullwinkle": RobotModel(
+        name="bullwinkle",
+        drive=Drive.SKID_STEER,
+        radius_m=0.45,
+        height_m=0.55,
+        v_max_mps=0.5,
+        omega_max_radps=1.2,
+        a_max_mps2=0.8,
+        alpha_max_radps2=3.0,
+        track_m=0.50,
+        wheel_speed_max_mps=0.6,
+        arm_dof=5,
+    ),
+    "xavier": RobotModel(
+        name="xavier",
+        drive=Drive.HOLONOMIC,
+        radius_m=0.305,
+        height_m=0.9,
+        v_max_mps=0.6,
+        omega_max_radps=1.5,
+        a_max_mps2=1.5,
+        alpha_max_radps2=3.0,
+    ),
+    "scout2": RobotModel(
+        name="scout2",
+        drive=Drive.DIFFERENTIAL,
+        radius_m=0.205,
+        height_m=0.35,
+        v_max_mps=1.0,
+        omega_max_radps=2.0,
+        a_max_mps2=1.5,
+        alpha_max_radps2=6.0,
+        track_m=0.34,
+    ),
+    "peoplebot": RobotModel(
+        name="peoplebot",
+        drive=Drive.DIFFERENTIAL,
+        radius_m=0.30,
+        height_m=1.1,
+        v_max_mps=0.8,
+        omega_max_radps=1.5,
+        a_max_mps2=1.2,
+        alpha_max_radps2=4.0,
+        track_m=0.33,
+    ),
+}
+
+
+def get_model(name: str) -> RobotModel:
+    """Look a model up by catalog name; raises ``KeyError`` naming the known ones."""
+    try:
+        return CATALOG[name]
+    except KeyError:
+        known = ", ".join(sorted(CATALOG))
+        raise KeyError(f"unknown model {name!r} (known: {known})") from None
