@@ -1,0 +1,179 @@
+"""Reading scenario files: safe YAML, schema validation, and the geometric checks.
+
+Every failure raises :class:`~qpcoord.errors.ScenarioError` with one line
+``<file>: <field path>: <reason>`` before any planning starts.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from pydantic import ValidationError
+
+from qpcoord.errors import ScenarioError
+from qpcoord.geometry import polygon_area, polygon_distance
+from qpcoord.robots.catalog import CATALOG
+from qpcoord.scenario.schema import Pose, Robot, Scenario
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """The safe loader, refusing a mapping that repeats a key (PyYAML keeps the last)."""
+
+
+def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False) -> Any:
+    seen: set[Any] = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark
+            )
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def _field_path(loc: tuple[int | str, ...]) -> str:
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+def _first_error(source: str, err: ValidationError) -> ScenarioError:
+    errors = err.errors()
+    first = errors[0]
+    reason = first["msg"].removeprefix("Value error, ")
+    if first["type"] == "extra_forbidden":
+        reason = "unknown key"
+    elif isinstance(first.get("input"), int | float | str) and first["type"] != "missing":
+        reason += f", got {first['input']!r}"
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    return ScenarioError(source, _field_path(tuple(first["loc"])) or "(top level)", reason + more)
+
+
+def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
+    """Validate an already-parsed mapping (schema and geometry)."""
+    if not isinstance(data, dict):
+        raise ScenarioError(source, "(top level)", "a scenario is a mapping of keys to values")
+    try:
+        scenario = Scenario.model_validate(data)
+    except ValidationError as err:
+        raise _first_error(source, err) from None
+    check_scenario(scenario, source)
+    return scenario
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate one scenario file."""
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as err:
+        raise ScenarioError(source, "", f"cannot read: {err.strerror or err}") from None
+    except UnicodeDecodeError:
+        raise ScenarioError(source, "", "not UTF-8 text") from None
+    try:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark is not None else "YAML"
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise ScenarioError(source, where, f"invalid YAML: {problem}") from None
+    return parse_scenario(data, source)
+
+
+def _check_pose(source: str, where: str, robot: Robot, pose: Pose) -> None:
+    model = CATALOG[robot.model]
+    if pose.arm is not None and len(pose.arm) != model.arm_dof:
+        reason = (
+            f"model {robot.model} has no arm"
+            if model.arm_dof == 0
+            else f"model {robot.model} has {model.arm_dof} arm joints, got {len(pose.arm)}"
+        )
+        raise ScenarioError(source, f"{where}.arm", reason)
+
+
+def check_scenario(scenario: Scenario, source: str) -> None:
+    """The checks beyond the schema: catalog models, names, and a feasible start and goal."""
+    xmin, ymin, xmax, ymax = scenario.world.bounds
+    for k, obstacle in enumerate(scenario.world.obstacles):
+        if obstacle.polygon is not None and abs(polygon_area(np.asarray(obstacle.polygon))) < 1e-12:
+            raise ScenarioError(source, f"world.obstacles[{k}].polygon", "polygon has zero area")
+    names: set[str] = set()
+    for i, robot in enumerate(scenario.robots):
+        at = f"robots[{i}]"
+        if robot.name in names:
+            raise ScenarioError(source, f"{at}.name", f"duplicate robot name {robot.name!r}")
+        names.add(robot.name)
+        if robot.model not in CATALOG:
+            known = ", ".join(sorted(CATALOG))
+            raise ScenarioError(
+                source, f"{at}.model", f"unknown model {robot.model!r} (known: {known})"
+            )
+        model = CATALOG[robot.model]
+        _check_pose(source, f"{at}.start", robot, robot.start)
+        _check_pose(source, f"{at}.goal", robot, robot.goal)
+        allowed = {"base"} | ({"ee"} if model.arm_dof else set())
+        for key in robot.elastic:
+            if key not in allowed:
+                raise ScenarioError(
+                    source, f"{at}.elastic.{key}", f"no control point {key!r} on {robot.model}"
+                )
+        if robot.task.ee_line and not model.arm_dof:
+            raise ScenarioError(
+                source, f"{at}.task.ee_line", f"model {robot.model} has no end effector"
+            )
+        r = model.radius_m
+        for which, pose in (("start", robot.start), ("goal", robot.goal)):
+            x, y = pose.base[0], pose.base[1]
+            if not (xmin + r <= x <= xmax - r and ymin + r <= y <= ymax - r):
+                raise ScenarioError(
+                    source,
+                    f"{at}.{which}.base",
+                    f"footprint (radius {r} m) at ({x}, {y}) is not inside the world bounds",
+                )
+            _check_free_of_obstacles(source, f"{at}.{which}.base", scenario, np.array([x, y]), r)
+    _check_no_overlap(source, scenario, "start")
+    _check_no_overlap(source, scenario, "goal")
+
+
+def _check_free_of_obstacles(
+    source: str, where: str, scenario: Scenario, p: np.ndarray, r: float
+) -> None:
+    for k, obstacle in enumerate(scenario.world.obstacles):
+        if obstacle.circle is not None:
+            c = np.asarray(obstacle.circle.center)
+            clearance = float(np.linalg.norm(p - c)) - r - obstacle.circle.radius
+        else:
+            d, _ = polygon_distance(p[None], np.asarray(obstacle.polygon))
+            clearance = float(d[0]) - r
+        if clearance < 0.0:
+            raise ScenarioError(
+                source, where, f"footprint overlaps world.obstacles[{k}] by {-clearance:.3f} m"
+            )
+
+
+def _check_no_overlap(source: str, scenario: Scenario, which: str) -> None:
+    robots = scenario.robots
+    for i in range(len(robots)):
+        for j in range(i + 1, len(robots)):
+            a, b = robots[i], robots[j]
+            pa = np.asarray(getattr(a, which).base[:2])
+            pb = np.asarray(getattr(b, which).base[:2])
+            gap = (
+                float(np.linalg.norm(pa - pb))
+                - CATALOG[a.model].radius_m
+                - CATALOG[b.model].radius_m
+            )
+            if gap < 0.0:
+                raise ScenarioError(
+                    source,
+                    f"robots[{j}].{which}.base",
+                    f"{b.name}'s {which} overlaps {a.name}'s {which} by {-gap:.3f} m",
+                )

@@ -1,0 +1,141 @@
+"""Scenario files, version 1: the pydantic models, with defaults and units.
+
+Every model forbids unknown keys, NaN and infinities, and coercion between types (a quoted
+number is an error, not a number). Geometric checks that need the robot catalog -- starts in
+collision, goals outside the bounds -- live in :mod:`qpcoord.scenario.loading`.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+NAME_PATTERN = r"^[a-z0-9-]+$"
+ROBOT_NAME_PATTERN = r"^[A-Za-z0-9_-]+$"
+
+Vec2 = Annotated[list[float], Field(min_length=2, max_length=2)]
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+Positive = Annotated[float, Field(gt=0.0)]
+NonNegative = Annotated[float, Field(ge=0.0)]
+
+
+class Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True, frozen=True)
+
+
+class TimeSpec(Model):
+    """Sampling time and time limit of a run."""
+
+    dt: Positive = Field(0.1, description="sampling time (s)")
+    limit: Positive = Field(60.0, description="time limit of the run (s)")
+
+    @model_validator(mode="after")
+    def _limit_covers_a_step(self) -> TimeSpec:
+        if self.limit < self.dt:
+            raise ValueError(f"limit {self.limit} s is shorter than one step dt {self.dt} s")
+        return self
+
+
+class Circle(Model):
+    center: Vec2 = Field(description="centre (m)")
+    radius: Positive = Field(description="radius (m)")
+
+
+class Obstacle(Model):
+    """A static obstacle: exactly one of ``circle`` or ``polygon`` (vertices in m, >= 3)."""
+
+    circle: Circle | None = None
+    polygon: Annotated[list[Vec2], Field(min_length=3)] | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one_shape(self) -> Obstacle:
+        if (self.circle is None) == (self.polygon is None):
+            raise ValueError("give exactly one of 'circle' or 'polygon'")
+        return self
+
+
+class World(Model):
+    bounds: Annotated[list[float], Field(min_length=4, max_length=4)] = Field(
+        description="xmin, ymin, xmax, ymax (m); robots must stay inside"
+    )
+    obstacles: list[Obstacle] = Field(default_factory=list)
+
+    @field_validator("bounds")
+    @classmethod
+    def _ordered(cls, b: list[float]) -> list[float]:
+        if not (b[0] < b[2] and b[1] < b[3]):
+            raise ValueError(f"need xmin < xmax and ymin < ymax, got {b}")
+        return b
+
+
+class Method(Model):
+    """How chords are updated and followed. Every key is optional."""
+
+    update: Literal["force", "qp"] = Field("force", description="chord update: paper forces or QP")
+    way_poses: int = Field(20, ge=1, description="M, interior way poses per chord")
+    iterations: int = Field(3, ge=1, description="chord updates per sampling time")
+    modification: Literal["basic", "first", "second"] = Field(
+        "first", description="way-pose bookkeeping of paper Sect. 3"
+    )
+    application: Literal["parts", "unified"] = Field(
+        "parts", description="mobile manipulator: base and arm apart, or one chord (paper Sect. 4)"
+    )
+    repulsion: Literal["current", "predicted"] = Field(
+        "current",
+        description="repel from other robots' present poses (paper) or their chords' way poses",
+    )
+    k_r: Positive = Field(4.0, description="repulsive coefficient, Eq. 3 (force per m)")
+    d_r: Positive = Field(0.8, description="range of the repulsive potential (m)")
+    alpha: Positive = Field(0.2, description="force-update step gain (m per unit force)")
+    reach: Positive = Field(0.1, description="a way pose counts as reached within this (m)")
+    goal_tolerance: Positive = Field(0.05, description="settled within this of the goal (m)")
+    heading_tolerance: Positive = Field(0.1, description="settled within this heading (rad)")
+    snapshot_every: int = Field(10, ge=1, description="sampling times between chord snapshots")
+
+
+class Pose(Model):
+    """A robot pose: base ``[x, y, theta]`` (m, m, rad) and, for a manipulator, arm joints (rad)."""
+
+    base: Vec3
+    arm: list[float] | None = None
+
+
+class Task(Model):
+    ee_line: bool = Field(False, description="keep the end effector on its start-goal segment")
+
+
+def _bare_list_is_base(value: Any) -> Any:
+    return {"base": value} if isinstance(value, list) else value
+
+
+class Robot(Model):
+    name: str = Field(pattern=ROBOT_NAME_PATTERN)
+    model: str = Field(description="catalog model name")
+    priority: int = Field(1, ge=1, description="1 is highest; equal priorities avoid each other")
+    start: Pose
+    goal: Pose
+    elastic: dict[str, NonNegative] = Field(
+        default_factory=lambda: {"base": 1.0},
+        description="elastic coefficient k_c per control point (Eq. 2); 'base' defaults to 1",
+    )
+    task: Task = Field(default_factory=Task)
+
+    _wrap_start = field_validator("start", mode="before")(_bare_list_is_base)
+    _wrap_goal = field_validator("goal", mode="before")(_bare_list_is_base)
+
+    @property
+    def k_c_base(self) -> float:
+        return self.elastic.get("base", 1.0)
+
+
+class Scenario(Model):
+    """A scenario file, version 1."""
+
+    version: Literal[1] = 1
+    name: str = Field(pattern=NAME_PATTERN, description="names the output folders")
+    description: str = ""
+    time: TimeSpec = Field(default_factory=TimeSpec)
+    world: World
+    method: Method = Field(default_factory=Method)
+    robots: Annotated[list[Robot], Field(min_length=1)]
