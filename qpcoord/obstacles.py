@@ -1,0 +1,71 @@
+"""What one robot must avoid during one chord update: discs (robots, circles), polygons, walls.
+
+The clearance ``d`` of a control point of radius ``r`` from an obstacle is the distance between
+their shapes -- configuration-space augmentation, the paper's "shape of other robots is augmented
+to compensate for the point approximation" (Sect. 2.2): for a disc of radius ``R`` at ``c``,
+``d = |p - c| - r - R``. The unit normal ``n`` points from the obstacle's closest point to the
+control point, so that moving along ``n`` increases ``d`` (``n = grad_p d``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from qpcoord.geometry import Array, polygon_distance, unit
+
+
+@dataclass(frozen=True)
+class ObstacleField:
+    """Obstacles seen by one robot.
+
+    Attributes:
+        disc_centres: (K, 2) fixed disc centres, or (N, K, 2) one set per way pose (a moving
+            robot's predicted poses matched to the chord's way poses).
+        disc_radii_m: (K,) disc radii.
+        polygons: static polygons, each (V, 2).
+        bounds: ``(xmin, ymin, xmax, ymax)`` walls the robot must stay inside, or ``None``.
+    """
+
+    disc_centres: Array = field(default_factory=lambda: np.zeros((0, 2)))
+    disc_radii_m: Array = field(default_factory=lambda: np.zeros(0))
+    polygons: tuple[Array, ...] = ()
+    bounds: Array | None = None
+
+    @property
+    def count(self) -> int:
+        walls = 4 if self.bounds is not None else 0
+        return int(self.disc_radii_m.shape[0]) + len(self.polygons) + walls
+
+    def clearance(self, points: Array, radius_m: float) -> tuple[Array, Array]:
+        """Clearances ``d`` (N, K) and unit normals ``n`` (N, K, 2) of ``points`` (N, 2).
+
+        Per-way-pose disc centres (N, K, 2) must have N equal to ``points.shape[0]``.
+        """
+        n_pts = points.shape[0]
+        ds: list[Array] = []
+        ns: list[Array] = []
+        if self.disc_radii_m.shape[0]:
+            centres = self.disc_centres
+            if centres.ndim == 2:
+                centres = np.broadcast_to(centres, (n_pts, *centres.shape))
+            rel = points[:, None, :] - centres
+            ds.append(np.linalg.norm(rel, axis=-1) - radius_m - self.disc_radii_m[None])
+            ns.append(unit(rel))
+        for vertices in self.polygons:
+            d, closest = polygon_distance(points, vertices)
+            away = unit(points - closest)
+            # Inside the polygon the way out is toward the closest boundary point.
+            away = np.where((d < 0)[:, None], -away, away)
+            ds.append((d - radius_m)[:, None])
+            ns.append(away[:, None, :])
+        if self.bounds is not None:
+            xmin, ymin, xmax, ymax = self.bounds
+            x, y = points[:, 0], points[:, 1]
+            ds.append(np.stack([x - xmin, y - ymin, xmax - x, ymax - y], axis=1) - radius_m)
+            walls = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+            ns.append(np.broadcast_to(walls, (n_pts, 4, 2)))
+        if not ds:
+            return np.zeros((n_pts, 0)), np.zeros((n_pts, 0, 2))
+        return np.concatenate(ds, axis=1), np.concatenate(ns, axis=1)
