@@ -1,0 +1,24 @@
+"""qpcoord: prioritized elastic-chord motion coordination of heterogeneous robots.
+
+>>> from qpcoord import load_scenario, solve
+>>> result = solve(load_scenario("problems/paper/fig6_priority.yaml"), update="force")
+>>> result.metrics.success
+True
+"""
+
+from qpcoord.coordinator import solve
+from qpcoord.errors import QpcoordError, ScenarioError, UnsupportedError
+from qpcoord.results import RunResult
+from qpcoord.scenario import Scenario, load_scenario, parse_scenario
+
+__all__ = [
+    "QpcoordError",
+    "RunResult",
+    "Scenario",
+    "ScenarioError",
+    "UnsupportedError",
+    "load_scenario",
+    "parse_scenario",
+    "solve",
+]
+__version__ = "0.1.0"

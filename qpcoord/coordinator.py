@@ -1,0 +1,220 @@
+"""One run: sampling times, chord updates in priority order, robot motion, recording.
+
+At each sampling time (DESIGN.md "One run"):
+
+1. every robot, highest priority first, gathers what it must avoid -- static obstacles and the
+   walls, robots of higher priority and robots of its own priority (the highest level ignores
+   everyone else) -- and updates its chord ``iterations`` times. Obstacles are the other robots'
+   poses at the start of the sampling time (``repulsion: current``, the paper's choice), or their
+   chords' way poses matched by how far ahead of the robot they lie (``predicted``);
+2. every robot moves for ``dt`` along its chord within its drive's limits.
+
+All robots see the same snapshot of poses, so robots of equal priority are treated alike
+whatever their order in the file. The run ends when every robot has settled at its goal, or at
+the time limit.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from qpcoord.chord import Chord, Modification
+from qpcoord.forces import ChordParams
+from qpcoord.geometry import Array, closest_on_segments, wrap_angle
+from qpcoord.metrics import Geometry, evaluate
+from qpcoord.motion import BaseDrive, BaseState, drive_for
+from qpcoord.obstacles import ObstacleField
+from qpcoord.results import RunResult
+from qpcoord.robots.catalog import CATALOG, RobotModel
+from qpcoord.scenario.schema import Robot, Scenario
+from qpcoord.updates import ChordUpdate, make_update
+
+
+@dataclass
+class _Agent:
+    spec: Robot
+    model: RobotModel
+    drive: BaseDrive
+    chord: Chord
+    state: BaseState
+    params: ChordParams
+    updater: ChordUpdate
+    goal: Array
+    goal_heading_rad: float
+    tracking_err_max_m: float = 0.0
+
+
+def _distance_to_polyline(point: Array, path: Array) -> float:
+    if path.shape[0] < 2:
+        return float(np.linalg.norm(point - path[0]))
+    c = closest_on_segments(point[None], path[:-1], path[1:])[0]
+    return float(np.min(np.linalg.norm(c - point, axis=1)))
+
+
+def _agents(scenario: Scenario, update: str) -> list[_Agent]:
+    m = scenario.method
+    agents = []
+    for spec in scenario.robots:
+        model = CATALOG[spec.model]
+        start = np.asarray(spec.start.base[:2], float)
+        goal = np.asarray(spec.goal.base[:2], float)
+        agents.append(
+            _Agent(
+                spec=spec,
+                model=model,
+                drive=drive_for(model, m.goal_tolerance),
+                chord=Chord.straight(start, goal, m.way_poses, Modification(m.modification)),
+                state=BaseState(
+                    float(start[0]), float(start[1]), float(wrap_angle(spec.start.base[2]))
+                ),
+                params=ChordParams(
+                    k_c=spec.k_c_base,
+                    k_r=m.k_r,
+                    d_r_m=m.d_r,
+                    alpha=m.alpha,
+                    radius_m=model.radius_m,
+                ),
+                updater=make_update(update),
+                goal=goal,
+                goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
+            )
+        )
+    return agents
+
+
+def _static_field(scenario: Scenario) -> tuple[Array, Array, tuple[Array, ...], Array]:
+    circles = [o.circle for o in scenario.world.obstacles if o.circle is not None]
+    centres = np.array([c.center for c in circles], float).reshape(-1, 2)
+    radii = np.array([c.radius for c in circles], float)
+    polygons = tuple(
+        np.asarray(o.polygon, float) for o in scenario.world.obstacles if o.polygon is not None
+    )
+    return centres, radii, polygons, np.asarray(scenario.world.bounds, float)
+
+
+def _predicted_centres(me: _Agent, other_poses: Array, other_pursued: int) -> Array:
+    """The other robot's way poses matched to my interior way poses by steps ahead: (M, 2)."""
+    m = me.chord.poses.shape[0]
+    ahead = np.arange(1, m - 1) - me.chord.pursued
+    idx = np.clip(other_pursued + ahead, 0, other_poses.shape[0] - 1)
+    return np.asarray(other_poses[idx])
+
+
+def _settled(a: _Agent, tol_m: float, tol_rad: float, dt_s: float) -> bool:
+    s = a.state
+    return (
+        float(np.linalg.norm(s.position - a.goal)) <= tol_m
+        and abs(float(wrap_angle(s.theta_rad - a.goal_heading_rad))) <= tol_rad
+        and abs(s.v_mps) <= a.model.a_max_mps2 * dt_s
+    )
+
+
+def solve(scenario: Scenario, update: str | None = None) -> RunResult:
+    """Run a scenario with the ``force`` or ``qp`` chord update (default: the scenario's)."""
+    wall_start = _time.perf_counter()
+    m = scenario.method
+    update = update or m.update
+    agents = _agents(scenario, update)
+    R = len(agents)
+    dt = scenario.time.dt
+    n_steps = int(np.ceil(scenario.time.limit / dt - 1e-9))
+    order = sorted(range(R), key=lambda i: agents[i].spec.priority)
+    s_centres, s_radii, s_polygons, bounds = _static_field(scenario)
+    radii = np.array([a.model.radius_m for a in agents])
+    priorities = np.array([a.spec.priority for a in agents])
+
+    times = [0.0]
+    poses = [np.array([[a.state.x_m, a.state.y_m, a.state.theta_rad] for a in agents])]
+    snap_times: list[float] = [0.0]
+    snaps: list[Array] = [np.stack([a.chord.poses.copy() for a in agents])]
+    cycle_ms: list[float] = []
+    failures = 0
+
+    for step in range(1, n_steps + 1):
+        present = np.array([a.state.position for a in agents])
+        before = [(a.chord.poses.copy(), a.chord.pursued) for a in agents]
+        cycle_start = _time.perf_counter()
+        for i in order:
+            a = agents[i]
+            if a.chord.modification is Modification.FIRST:
+                a.chord.reanchor(present[i], max(m.reach, a.drive.pass_radius_m))
+            others = [j for j in range(R) if j != i and priorities[j] <= priorities[i]]
+            if m.repulsion == "predicted" and others:
+                per_pose = []
+                for j in others:
+                    # Higher levels were updated already this sampling time; peers were not.
+                    src = (
+                        (agents[j].chord.poses, agents[j].chord.pursued)
+                        if priorities[j] < priorities[i]
+                        else before[j]
+                    )
+                    per_pose.append(_predicted_centres(a, src[0], src[1]))
+                moving = np.stack(per_pose, axis=1)
+                fixed = np.broadcast_to(s_centres, (moving.shape[0], *s_centres.shape))
+                centres = np.concatenate([moving, fixed], axis=1)
+            else:
+                centres = np.concatenate([present[others].reshape(-1, 2), s_centres])
+            field = ObstacleField(
+                disc_centres=centres,
+                disc_radii_m=np.concatenate([radii[others], s_radii]),
+                polygons=s_polygons,
+                bounds=bounds,
+            )
+            failures += a.updater.update(a.chord, field, a.params, m.iterations).failures
+        cycle_ms.append((_time.perf_counter() - cycle_start) * 1e3)
+
+        for a in agents:
+            path = a.chord.path_from(a.state.position)
+            a.state = a.drive.step(a.state, path, a.goal_heading_rad, dt)
+            a.tracking_err_max_m = max(
+                a.tracking_err_max_m, _distance_to_polyline(a.state.position, path)
+            )
+            if a.chord.modification is not Modification.FIRST:
+                a.chord.mark_passed(a.state.position, max(m.reach, a.drive.pass_radius_m))
+
+        t = step * dt
+        times.append(t)
+        poses.append(np.array([[a.state.x_m, a.state.y_m, a.state.theta_rad] for a in agents]))
+        done = all(_settled(a, m.goal_tolerance, m.heading_tolerance, dt) for a in agents)
+        if step % m.snapshot_every == 0 or done:
+            snap_times.append(t)
+            snaps.append(np.stack([a.chord.poses.copy() for a in agents]))
+        if done:
+            break
+
+    times_arr = np.asarray(times)
+    poses_arr = np.stack(poses)
+    geometry = Geometry(
+        radii_m=radii,
+        circles=tuple((s_centres[k], float(s_radii[k])) for k in range(s_radii.shape[0])),
+        polygons=s_polygons,
+        bounds=bounds,
+    )
+    names = [a.spec.name for a in agents]
+    run_metrics, robot_metrics = evaluate(
+        names=names,
+        times=times_arr,
+        positions=poses_arr[:, :, :2],
+        starts=np.array([a.spec.start.base[:2] for a in agents], float),
+        goals=np.array([a.goal for a in agents]),
+        geometry=geometry,
+        goal_tolerance_m=m.goal_tolerance,
+        tracking_err_max_m=np.array([a.tracking_err_max_m for a in agents]),
+        ee_line_dev_max_m=np.full(R, np.nan),
+    )
+    return RunResult(
+        scenario=scenario,
+        update=update,
+        times_s=times_arr,
+        poses=poses_arr,
+        chord_times_s=np.asarray(snap_times),
+        chords=np.stack(snaps),
+        cycle_ms=np.asarray(cycle_ms),
+        solver_failures=failures,
+        metrics=run_metrics,
+        robot_metrics=robot_metrics,
+        wall_s=_time.perf_counter() - wall_start,
+    )
