@@ -1,0 +1,104 @@
+"""The ``qpcoord`` command line: ``validate``, ``schema``, ``solve`` and ``batch``.
+
+Exit codes: 0 ran, 2 invalid input (one line naming file, field and reason), 1 internal failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+from qpcoord.errors import ScenarioError, UnsupportedError
+from qpcoord.updates import UPDATES
+
+EXIT_OK, EXIT_FAILURE, EXIT_INVALID = 0, 1, 2
+
+
+def _updates(text: str) -> list[str]:
+    names = [u.strip() for u in text.split(",") if u.strip()]
+    bad = [u for u in names if u not in UPDATES]
+    if bad or not names:
+        raise argparse.ArgumentTypeError(
+            f"unknown update {','.join(bad) or text!r} (known: {', '.join(UPDATES)})"
+        )
+    return names
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="qpcoord", description=__doc__.splitlines()[0] if __doc__ else None
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("validate", help="check scenario files; exit 0 valid, 2 invalid")
+    p.add_argument("files", nargs="+")
+
+    sub.add_parser("schema", help="print the JSON Schema of scenario files")
+
+    p = sub.add_parser("solve", help="solve scenario files and write their results")
+    p.add_argument("files", nargs="+")
+    p.add_argument("--update", choices=UPDATES, help="chord update (default: each scenario's)")
+    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument("--plot", action="store_true", help="write paths.png")
+    p.add_argument("--animate", action="store_true", help="write motion.gif")
+
+    p = sub.add_parser("batch", help="solve every scenario under PATHS and write the tables")
+    p.add_argument("paths", nargs="+")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--update", type=_updates, help="comma-separated updates, e.g. force,qp")
+    p.add_argument("--animate", action="store_true", help="also write motion.gif per run")
+    return parser
+
+
+def _validate(files: Sequence[str]) -> int:
+    from qpcoord.scenario import load_scenario
+
+    code = EXIT_OK
+    for f in files:
+        try:
+            load_scenario(f)
+            print(f"ok: {f}")
+        except ScenarioError as err:
+            print(f"error: {err}", file=sys.stderr)
+            code = EXIT_INVALID
+    return code
+
+
+def _run(files: list[str], out: str, updates: list[str] | None, plot: bool, animate: bool) -> int:
+    from qpcoord.batch import collect_files, run_batch
+
+    outcome = run_batch(collect_files(files), out, updates, plot=plot, animate=animate)
+    return outcome.exit_code
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "validate":
+            return _validate(args.files)
+        if args.command == "schema":
+            from qpcoord.scenario import Scenario
+
+            print(json.dumps(Scenario.model_json_schema(), indent=2))
+            return EXIT_OK
+        if args.command == "solve":
+            updates = [args.update] if args.update else None
+            return _run(args.files, args.out, updates, args.plot, args.animate)
+        if args.command == "batch":
+            return _run(args.paths, args.out, args.update, True, args.animate)
+    except (ScenarioError, UnsupportedError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return EXIT_INVALID
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:
+        print(f"internal error: {type(err).__name__}: {err}", file=sys.stderr)
+        return EXIT_FAILURE
+    return EXIT_FAILURE
+
+
+if __name__ == "__main__":
+    sys.exit(main())
