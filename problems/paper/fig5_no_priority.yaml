@@ -1,0 +1,28 @@
+# Paper Fig. 5: Bullwinkle, Nomad Super Scout II and PeopleBot cross with no priority:
+# all three share priority 1, so each avoids the other two.
+name: fig5-no-priority
+description: Bullwinkle, Scout and PeopleBot cross; no priority (all avoid all)
+time: {dt: 0.1, limit: 60.0}
+world:
+  bounds: [-5.0, -5.0, 5.0, 5.0]
+method:
+  update: force
+  way_poses: 20
+  iterations: 3
+  modification: first
+robots:
+  - name: bullwinkle
+    model: bullwinkle
+    priority: 1
+    start: [-3.5, 0.0, 0.0]
+    goal: [3.5, 0.0, 0.0]
+  - name: scout
+    model: scout2
+    priority: 1
+    start: [-3.1, -2.5, 0.7]
+    goal: [3.2, 2.9, 0.7]
+  - name: peoplebot
+    model: peoplebot
+    priority: 1
+    start: [-0.5, -4.2, 1.4]
+    goal: [0.9, 3.7, 1.4]

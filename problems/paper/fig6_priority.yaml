@@ -1,0 +1,28 @@
+# Paper Fig. 6: the starts and goals of Fig. 5 with priorities Bullwinkle > Scout > PeopleBot:
+# Bullwinkle ignores the others, Scout avoids Bullwinkle, PeopleBot avoids both.
+name: fig6-priority
+description: Same starts and goals as fig 5; priorities Bullwinkle 1 > Scout 2 > PeopleBot 3
+time: {dt: 0.1, limit: 60.0}
+world:
+  bounds: [-5.0, -5.0, 5.0, 5.0]
+method:
+  update: force
+  way_poses: 20
+  iterations: 3
+  modification: first
+robots:
+  - name: bullwinkle
+    model: bullwinkle
+    priority: 1
+    start: [-3.5, 0.0, 0.0]
+    goal: [3.5, 0.0, 0.0]
+  - name: scout
+    model: scout2
+    priority: 2
+    start: [-3.1, -2.5, 0.7]
+    goal: [3.2, 2.9, 0.7]
+  - name: peoplebot
+    model: peoplebot
+    priority: 3
+    start: [-0.5, -4.2, 1.4]
+    goal: [0.9, 3.7, 1.4]

@@ -1,0 +1,24 @@
+# Paper Fig. 9: the Nomad Super Scout (priority 1) starts on the PeopleBot's straight path, facing it,
+# and moves away from it; the PeopleBot (priority 2) avoids it. Way-pose bookkeeping: second
+# modification (paper Sect. 3.2).
+name: fig9-second
+description: Scout (priority 1) moves away from PeopleBot's path; modification second
+time: {dt: 0.1, limit: 60.0}
+world:
+  bounds: [-5.0, -5.0, 5.0, 5.0]
+method:
+  update: force
+  way_poses: 20
+  iterations: 3
+  modification: second
+robots:
+  - name: scout
+    model: scout2
+    priority: 1
+    start: [1.0, -0.3, 3.1416]
+    goal: [-1.0, 3.5, 1.5708]
+  - name: peoplebot
+    model: peoplebot
+    priority: 2
+    start: [-3.5, 0.0, 0.0]
+    goal: [3.5, 0.0, 0.0]

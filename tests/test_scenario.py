@@ -1,0 +1,195 @@
+"""Every invalid scenario is rejected before any work with one line naming file, field, reason."""
+
+from __future__ import annotations
+
+import copy
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from qpcoord.cli import main
+from qpcoord.errors import ScenarioError
+from qpcoord.scenario import load_scenario
+from tests.conftest import scenario_dict
+
+
+def _write(tmp_path: Path, data: Any, name: str = "s.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(data if isinstance(data, str) else yaml.safe_dump(data))
+    return path
+
+
+def _with(path: tuple[Any, ...], value: Any) -> dict[str, Any]:
+    data = scenario_dict()
+    data["robots"].append(
+        {
+            "name": "b",
+            "model": "scout2",
+            "priority": 2,
+            "start": [0.0, -3.0, 1.57],
+            "goal": [0.0, 3.0, 1.57],
+        }
+    )
+    data["world"]["obstacles"] = [{"circle": {"center": [0.0, 0.0], "radius": 0.5}}]
+    node = data
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    return data
+
+
+REJECTED = {
+    "unknown key": (_with(("method", "colour"), "red"), "method.colour", "unknown key"),
+    "unknown nested key": (_with(("robots", 0, "speed"), 1.0), "robots[0].speed", "unknown key"),
+    "wrong type": (_with(("method", "way_poses"), "twenty"), "method.way_poses", "integer"),
+    "quoted number": (_with(("time", "dt"), "0.1"), "time.dt", "number"),
+    "nan": (_with(("method", "k_r"), float("nan")), "method.k_r", "finite"),
+    "inf": (_with(("time", "limit"), float("inf")), "time.limit", "finite"),
+    "zero dt": (_with(("time", "dt"), 0.0), "time.dt", "greater than 0"),
+    "negative limit": (_with(("time", "limit"), -1.0), "time.limit", "greater than 0"),
+    "zero radius": (
+        _with(("world", "obstacles"), [{"circle": {"center": [0, 0], "radius": 0.0}}]),
+        "world.obstacles[0].circle.radius",
+        "greater than 0",
+    ),
+    "way poses": (
+        _with(("method", "way_poses"), 0),
+        "method.way_poses",
+        "greater than or equal to 1",
+    ),
+    "priority": (
+        _with(("robots", 1, "priority"), 0),
+        "robots[1].priority",
+        "greater than or equal to 1",
+    ),
+    "duplicate name": (_with(("robots", 1, "name"), "a"), "robots[1].name", "duplicate robot name"),
+    "unknown model": (_with(("robots", 1, "model"), "r2d2"), "robots[1].model", "unknown model"),
+    "goal outside": (
+        _with(("robots", 0, "goal"), [4.9, 0.0, 0.0]),
+        "robots[0].goal.base",
+        "inside the world bounds",
+    ),
+    "start outside": (
+        _with(("robots", 1, "start"), [0.0, -7.0, 0.0]),
+        "robots[1].start.base",
+        "inside the world bounds",
+    ),
+    "start on robot": (
+        _with(("robots", 1, "start"), [-2.8, 0.1, 0.0]),
+        "robots[1].start.base",
+        "overlaps a's start",
+    ),
+    "start on obstacle": (
+        _with(("robots", 1, "start"), [0.3, 0.5, 0.0]),
+        "robots[1].start.base",
+        "overlaps world.obstacles[0]",
+    ),
+    "goals overlap": (
+        _with(("robots", 1, "goal"), [3.1, 0.2, 0.0]),
+        "robots[1].goal.base",
+        "overlaps a's goal",
+    ),
+    "short pose": (_with(("robots", 0, "start"), [1.0, 2.0]), "robots[0].start.base", "at least 3"),
+    "bad bounds": (
+        _with(("world", "bounds"), [5.0, -5.0, -5.0, 5.0]),
+        "world.bounds",
+        "xmin < xmax",
+    ),
+    "two shapes": (
+        _with(
+            ("world", "obstacles"),
+            [{"circle": {"center": [0, 0], "radius": 1.0}, "polygon": [[0, 0], [1, 0], [0, 1]]}],
+        ),
+        "world.obstacles[0]",
+        "exactly one",
+    ),
+    "flat polygon": (
+        _with(("world", "obstacles"), [{"polygon": [[0, 0], [1, 0], [2, 0]]}]),
+        "world.obstacles[0].polygon",
+        "zero area",
+    ),
+    "arm on a base": (
+        _with(("robots", 1, "start"), {"base": [0.0, -3.0, 1.57], "arm": [0.0]}),
+        "robots[1].start.arm",
+        "has no arm",
+    ),
+    "bad name": (_with(("name",), "Fig 6!"), "name", "pattern"),
+    "no robots": (_with(("robots",), []), "robots", "at least 1"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(REJECTED))
+def test_rejection_names_file_field_and_reason(
+    case: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    data, field, reason = REJECTED[case]
+    path = _write(tmp_path, data)
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert str(path) in err and field in err and reason in err, err
+
+
+@pytest.mark.parametrize(
+    ("text", "where"),
+    [
+        ("name: a\nname: b\n", "line 2"),
+        ("name: [unclosed\n", "line"),
+        ("- just\n- a list\n", "(top level)"),
+    ],
+)
+def test_yaml_problems_are_one_line_errors(
+    text: str, where: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = _write(tmp_path, text)
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and where in err and str(path) in err
+
+
+def test_missing_file_is_an_input_error(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioError, match="cannot read"):
+        load_scenario(tmp_path / "absent.yaml")
+
+
+def test_yaml_is_read_with_the_safe_loader(tmp_path: Path) -> None:
+    path = _write(tmp_path, "name: !!python/object/apply:os.system ['echo pwned']\n")
+    with pytest.raises(ScenarioError, match="invalid YAML"):
+        load_scenario(path)
+
+
+def test_valid_file_passes_with_documented_defaults(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = _write(tmp_path, _with(("name",), "ok-scenario"))
+    assert main(["validate", str(path)]) == 0
+    s = load_scenario(path)
+    assert s.method.way_poses == 20 and s.method.modification == "first" and s.method.k_r == 4.0
+    assert s.robots[0].start.base == [-3.0, 0.0, 0.0] and s.robots[0].k_c_base == 1.0
+
+
+def test_every_paper_scenario_is_valid(paper_dir: Path) -> None:
+    files = sorted(paper_dir.glob("*.yaml"))
+    assert len(files) >= 5
+    assert main(["validate", *map(str, files)]) == 0
+
+
+def test_schema_command_prints_json_schema(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["schema"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert "robots" in schema["properties"] and "method" in schema["properties"]
+
+
+def test_console_script_exit_code_and_single_line(tmp_path: Path) -> None:
+    bad = copy.deepcopy(REJECTED["unknown model"][0])
+    path = _write(tmp_path, bad)
+    proc = subprocess.run(
+        [sys.executable, "-m", "qpcoord.cli", "validate", str(path)], capture_output=True, text=True
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
