@@ -9,11 +9,11 @@ the goal (``Chord.path_from``) -- and moves along it for ``dt``:
 * a **differential-drive / skid-steer** base (unicycle ``x' = v cos th, y' = v sin th,
   th' = w``) steers toward the point at arc length ``L = max(L_min, v t_L)`` along the path
   (where the chord folds back onto the robot, where the path leaves the circle of radius L) with
-  ``w* = k_th alpha`` and ``v* cos(alpha)`` (it turns in place when the point is behind it),
+  ``w* = k_th alpha`` and ``v* max(2 cos(alpha) - 1, 0)`` (it turns in place rather than
+  orbit when the point is more than 60 degrees off its heading),
   within speed, turn-rate and acceleration bounds and, for skid-steer, the wheel-speed bound
-  ``|v| + |w| B / 2 <= v_w``. Within a look-ahead of the goal it stabilises the goal point
-  (``v = min(v*, k_v d) cos(bearing)``, reversing when the goal is behind), and once at the goal
-  it turns to the goal heading.
+  ``|v| + |w| B / 2 <= v_w``. Within a look-ahead of the goal it faces the goal point and closes
+  in at ``v <= k_v d``, and once at the goal it turns to the goal heading.
 
 This kinematic tracking law sits behind the small :class:`BaseDrive` interface so that a
 model-based tracker can replace it.
@@ -73,11 +73,20 @@ class BaseDrive(Protocol):
         ...
 
 
-def _target_speed(model: RobotModel, remaining_m: float, v_now: float, dt_s: float) -> float:
+def _target_speed(model: RobotModel, remaining_m: float, dt_s: float) -> float:
+    """The speed to aim at: top speed, braking for the rest of the path, not past its end."""
     brake = np.sqrt(2.0 * model.a_max_mps2 * remaining_m)
-    return float(
-        min(model.v_max_mps, brake, remaining_m / dt_s, abs(v_now) + model.a_max_mps2 * dt_s)
-    )
+    return float(min(model.v_max_mps, brake, remaining_m / dt_s))
+
+
+def aim_point(path: Array, position: Array, distance_m: float) -> Array:
+    """The point ``distance_m`` ahead along the path; where the chord folds back onto the robot
+    (that point lies within half the distance of it), where the path leaves that circle.
+    """
+    aim = point_along(path, distance_m)
+    if np.linalg.norm(aim - position) < 0.5 * distance_m:
+        aim = first_point_beyond(path, position, distance_m)
+    return aim
 
 
 def _turn_toward(
@@ -107,8 +116,8 @@ class HolonomicDrive:
         self, state: BaseState, path: Array, goal_heading_rad: float, dt_s: float
     ) -> BaseState:
         remaining = polyline_length(path)
-        v_star = _target_speed(self.model, remaining, state.v_mps, dt_s)
-        aim = point_along(path, v_star * dt_s)
+        v_star = _target_speed(self.model, remaining, dt_s)
+        aim = aim_point(path, state.position, v_star * dt_s)
         v_des = (aim - state.position) / dt_s
         v_old = np.asarray(state.vel_mps)
         dv = v_des - v_old
@@ -163,22 +172,19 @@ class UnicycleDrive:
             err = float(wrap_angle(goal_heading_rad - state.theta_rad))
             v_des, w_des = 0.0, HEADING_GAIN_PER_S * err
         elif remaining <= LOOKAHEAD_MIN_M:
-            # Final approach: point stabilisation, reversing when the goal is behind.
-            bearing = float(wrap_angle(np.arctan2(rel_goal[1], rel_goal[0]) - state.theta_rad))
-            v_star = _target_speed(self.model, remaining, state.v_mps, dt_s)
-            v_des = min(v_star, APPROACH_GAIN_PER_S * to_goal) * np.cos(bearing)
-            err = bearing if np.cos(bearing) >= 0.0 else float(wrap_angle(bearing - np.pi))
+            # Final approach: face the goal, then close in no faster than k_v d.
+            err = float(wrap_angle(np.arctan2(rel_goal[1], rel_goal[0]) - state.theta_rad))
+            v_star = _target_speed(self.model, remaining, dt_s)
+            v_des = min(v_star, APPROACH_GAIN_PER_S * to_goal) * max(2.0 * np.cos(err) - 1.0, 0.0)
             w_des = HEADING_GAIN_PER_S * err
         else:
-            v_star = _target_speed(self.model, remaining, state.v_mps, dt_s)
+            v_star = _target_speed(self.model, remaining, dt_s)
             lookahead = max(LOOKAHEAD_MIN_M, abs(state.v_mps) * LOOKAHEAD_TIME_S)
-            aim = point_along(path, lookahead)
-            if np.linalg.norm(aim - state.position) < 0.5 * lookahead:
-                # The chord folds back onto the robot: steer for where it leaves the circle.
-                aim = first_point_beyond(path, state.position, lookahead)
+            aim = aim_point(path, state.position, lookahead)
             rel = aim - state.position
             err = float(wrap_angle(np.arctan2(rel[1], rel[0]) - state.theta_rad))
-            v_des = v_star * max(np.cos(err), 0.0)
+            # Full speed when facing the aim, none beyond 60 degrees off: turn first, never orbit.
+            v_des = v_star * max(2.0 * np.cos(err) - 1.0, 0.0)
             w_des = HEADING_GAIN_PER_S * err
         v, w = self._limit(v_des, w_des, state, dt_s)
         if abs(w * dt_s) > abs(err) and v == 0.0:
