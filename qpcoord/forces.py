@@ -56,6 +56,46 @@ def elastic_force(points: Array, k_c: float | Array) -> Array:
     return np.asarray(k_c * (w * (nxt - prev) - (here - prev)))
 
 
+def elastic_jacobian(points: Array, k_c: float) -> Array:
+    r"""Exact Jacobian of Eq. 2, ``d ef^j / d p^{j-1}, d p^j, d p^{j+1}``: (N-2, 3, D, D).
+
+    With ``a = |p^j - p^{j-1}|``, ``b = |p^{j+1} - p^j|``, unit vectors ``u_a, u_b`` along those
+    legs, ``c = p^{j+1} - p^{j-1}`` and ``w = a / (a + b)``:
+
+    .. math::
+
+        \frac{\partial w}{\partial p^{j-1}} = -\frac{b\,u_a}{(a+b)^2},\quad
+        \frac{\partial w}{\partial p^{j}} = \frac{b\,u_a + a\,u_b}{(a+b)^2},\quad
+        \frac{\partial w}{\partial p^{j+1}} = -\frac{a\,u_b}{(a+b)^2}
+
+        \frac{\partial ef}{\partial p^{j-1}} = k_c\left((1 - w) I + c\,\partial_{j-1} w^T\right),\
+        \frac{\partial ef}{\partial p^{j}} = k_c\left(-I + c\,\partial_j w^T\right),\
+        \frac{\partial ef}{\partial p^{j+1}} = k_c\left(w I + c\,\partial_{j+1} w^T\right)
+    """
+    prev, here, nxt = points[:-2], points[1:-1], points[2:]
+    va, vb = here - prev, nxt - here
+    a = np.linalg.norm(va, axis=-1, keepdims=True)
+    b = np.linalg.norm(vb, axis=-1, keepdims=True)
+    total = np.maximum(a + b, 1e-12)
+    ua = va / np.maximum(a, 1e-12)
+    ub = vb / np.maximum(b, 1e-12)
+    w = (a / total)[..., None]
+    c = (nxt - prev)[..., :, None]
+    dw_prev = -(b / total**2) * ua
+    dw_here = (b * ua + a * ub) / total**2
+    dw_next = -(a / total**2) * ub
+    eye = np.eye(points.shape[1])
+    blocks = np.stack(
+        [
+            (1.0 - w) * eye + c * dw_prev[..., None, :],
+            -eye + c * dw_here[..., None, :],
+            w * eye + c * dw_next[..., None, :],
+        ],
+        axis=1,
+    )
+    return np.asarray(k_c * blocks)
+
+
 def repulsive_force(clearance: Array, normals: Array, k_r: float, d_r_m: float) -> Array:
     """Eq. 3 summed over obstacles: ``clearance`` (N, K), ``normals`` (N, K, D) -> (N, D)."""
     magnitude = k_r * np.maximum(d_r_m - clearance, 0.0)
