@@ -77,7 +77,7 @@ def _agents(scenario: Scenario, update: str) -> list[_Agent]:
                     alpha=m.alpha,
                     radius_m=model.radius_m,
                 ),
-                updater=make_update(update),
+                updater=make_update(update, m),
                 goal=goal,
                 goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
             )

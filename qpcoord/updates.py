@@ -1,4 +1,4 @@
-"""The registry of chord updates: ``force`` (paper) and, once available, ``qp``."""
+"""The registry of chord updates: ``force`` (the paper's reference) and ``qp`` (the QP)."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from qpcoord.chord import Chord
 from qpcoord.errors import UnsupportedError
 from qpcoord.forces import ChordParams, ForceUpdate, UpdateReport
 from qpcoord.obstacles import ObstacleField
+from qpcoord.scenario.schema import Method
 
 
 class ChordUpdate(Protocol):
@@ -23,10 +24,19 @@ class ChordUpdate(Protocol):
 UPDATES = ("force", "qp")
 
 
-def make_update(name: str) -> ChordUpdate:
-    """A fresh chord update by name (updates may keep warm-start state, so one per robot)."""
+def make_update(name: str, method: Method) -> ChordUpdate:
+    """A fresh chord update by name (a QP update keeps its warm solver, so one per robot)."""
     if name == "force":
         return ForceUpdate()
     if name == "qp":
-        raise UnsupportedError("update 'qp' is not available yet")
+        from qpcoord.qp import QpSettings, QpUpdate
+
+        settings = QpSettings(
+            mu=method.mu,
+            trust_region_m=method.trust_region,
+            d_safe_m=method.d_safe,
+            coupling=method.qp_coupling,
+            tangent_damping=method.qp_tangent_damping,
+        )
+        return QpUpdate(settings, method.qp_solver)
     raise UnsupportedError(f"unknown update {name!r} (known: {', '.join(UPDATES)})")

@@ -101,6 +101,15 @@ def _check_pose(source: str, where: str, robot: Robot, pose: Pose) -> None:
 
 def check_scenario(scenario: Scenario, source: str) -> None:
     """The checks beyond the schema: catalog models, names, and a feasible start and goal."""
+    solver = scenario.method.qp_solver
+    if solver.startswith("qpsolvers:"):
+        import qpsolvers
+
+        if solver.split(":", 1)[1] not in qpsolvers.available_solvers:
+            known = ", ".join(sorted(qpsolvers.available_solvers))
+            raise ScenarioError(
+                source, "method.qp_solver", f"{solver!r} is not installed (available: {known})"
+            )
     xmin, ymin, xmax, ymax = scenario.world.bounds
     for k, obstacle in enumerate(scenario.world.obstacles):
         if obstacle.polygon is not None and abs(polygon_area(np.asarray(obstacle.polygon))) < 1e-12:

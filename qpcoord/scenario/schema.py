@@ -92,6 +92,24 @@ class Method(Model):
     goal_tolerance: Positive = Field(0.05, description="settled within this of the goal (m)")
     heading_tolerance: Positive = Field(0.1, description="settled within this heading (rad)")
     snapshot_every: int = Field(10, ge=1, description="sampling times between chord snapshots")
+    mu: Positive = Field(
+        1e-3, description="QP damping mu (force per m); 1/alpha gives the force step"
+    )
+    trust_region: Positive = Field(0.3, description="QP bound on each coordinate of a step (m)")
+    d_safe: NonNegative | None = Field(None, description="QP hard clearance (m), none by default")
+    qp_coupling: Literal["chord", "pose"] = Field(
+        "chord",
+        description="QP elastic Hessian: whole chord (exact Eq. 2 Jacobian) or per way pose",
+    )
+    qp_tangent_damping: Positive | None = Field(
+        None,
+        description="QP damping along the chord (force per m); default 1/alpha, as the force step",
+    )
+    qp_solver: str = Field(
+        "osqp",
+        pattern=r"^(osqp|qpsolvers:[a-z_]+)$",
+        description="'osqp' (persistent OSQP) or 'qpsolvers:<solver>' through qpsolvers",
+    )
 
 
 class Pose(Model):
