@@ -86,3 +86,20 @@ def test_unknown_update_is_rejected_by_the_parser(tmp_path: Path) -> None:
     with pytest.raises(SystemExit) as exc:
         main(["batch", str(PAPER), "--out", str(tmp_path), "--update", "magic"])
     assert exc.value.code == 2
+
+
+def test_batch_with_both_updates_side_by_side(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    assert (
+        main(
+            ["batch", str(PAPER / "fig6_priority.yaml"), "--out", str(out), "--update", "force,qp"]
+        )
+        == 0
+    )
+    runs = _rows(out / "runs.csv")
+    assert [(r["scenario"], r["update"]) for r in runs] == [
+        ("fig6-priority", "force"),
+        ("fig6-priority", "qp"),
+    ]
+    assert all(r["success"] == "yes" and r["solver_failures"] == "0" for r in runs)
+    assert (out / "fig6-priority" / "qp" / "paths.png").exists()

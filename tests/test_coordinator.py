@@ -68,6 +68,7 @@ def test_basic_modification_does_not_resume_motion() -> None:
 
 
 def test_static_obstacles_are_avoided() -> None:
+    # The goal lies beyond d_r of the box (README, "Known limitations").
     data = scenario_dict(
         name="obstacles",
         world={
@@ -79,6 +80,7 @@ def test_static_obstacles_are_avoided() -> None:
         },
     )
     data["robots"][0]["model"] = "peoplebot"
+    data["robots"][0]["goal"] = [3.5, 0.0, 0.0]
     result = solve(parse_scenario(data))
     assert result.metrics.success
     assert result.metrics.min_clearance_m > 0.0
