@@ -21,5 +21,9 @@ class ScenarioError(QpcoordError):
         super().__init__(f"{source}: {field}: {reason}" if field else f"{source}: {reason}")
 
 
+class RunTimeout(QpcoordError):
+    """A run that did not finish within its wall-clock budget."""
+
+
 class UnsupportedError(QpcoordError):
     """A valid request that this version of qpcoord cannot carry out."""
