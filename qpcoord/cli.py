@@ -11,6 +11,8 @@ import sys
 from collections.abc import Sequence
 
 from qpcoord.errors import ScenarioError, UnsupportedError
+from qpcoord.generate import FAMILIES
+from qpcoord.robots.catalog import CATALOG
 from qpcoord.updates import UPDATES
 
 EXIT_OK, EXIT_FAILURE, EXIT_INVALID = 0, 1, 2
@@ -44,12 +46,44 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", action="store_true", help="write paths.png")
     p.add_argument("--animate", action="store_true", help="write motion.gif")
 
+    p = sub.add_parser("generate", help="write generated scenario files of a family")
+    p.add_argument("family", choices=FAMILIES)
+    p.add_argument("--robots", type=_positive_int, required=True)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--model", choices=sorted(CATALOG), help="one model for all (default: mixed)")
+    p.add_argument("--same-priority", action="store_true", help="all priority 1")
+
     p = sub.add_parser("batch", help="solve every scenario under PATHS and write the tables")
     p.add_argument("paths", nargs="+")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--update", type=_updates, help="comma-separated updates, e.g. force,qp")
     p.add_argument("--animate", action="store_true", help="also write motion.gif per run")
+    p.add_argument("--workers", type=_positive_int, help="local worker processes (default: cores)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="submit to this Dask scheduler")
+    where.add_argument(
+        "--dask-local", type=_positive_int, metavar="N", help="start a Dask LocalCluster"
+    )
+    p.add_argument(
+        "--timeout", type=_positive_float, metavar="S", help="wall-clock limit per run (s)"
+    )
+    p.add_argument("--resume", action="store_true", help="skip runs OUT already holds complete")
     return parser
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+    return value
 
 
 def _validate(files: Sequence[str]) -> int:
@@ -73,6 +107,21 @@ def _run(files: list[str], out: str, updates: list[str] | None, plot: bool, anim
     return outcome.exit_code
 
 
+def _batch(args: argparse.Namespace) -> int:
+    from qpcoord.batch import collect_files, make_executor, run_batch
+
+    files = collect_files(args.paths)
+    executor = make_executor(args.workers, args.scheduler, args.dask_local)
+    try:
+        outcome = run_batch(
+            files, args.out, args.update, animate=args.animate, executor=executor,
+            timeout_s=args.timeout, resume=args.resume,
+        )  # fmt: skip
+    finally:
+        executor.close()
+    return outcome.exit_code
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -87,7 +136,20 @@ def main(argv: Sequence[str] | None = None) -> int:
             updates = [args.update] if args.update else None
             return _run(args.files, args.out, updates, args.plot, args.animate)
         if args.command == "batch":
-            return _run(args.paths, args.out, args.update, True, args.animate)
+            return _batch(args)
+        if args.command == "generate":
+            from qpcoord.generate import write
+
+            path = write(
+                args.family,
+                args.robots,
+                args.seed,
+                args.out,
+                model=args.model,
+                same_priority=args.same_priority,
+            )
+            print(path)
+            return EXIT_OK
     except (ScenarioError, UnsupportedError) as err:
         print(f"error: {err}", file=sys.stderr)
         return EXIT_INVALID
