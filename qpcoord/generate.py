@@ -1,0 +1,177 @@
+"""Scenario families for benchmarks and sweeps, deterministic for a seed, valid by construction.
+
+* ``circle``: robots evenly spaced on a circle swap to the antipodal point (small seeded jitter).
+* ``crossing``: two streams cross at right angles, one along +x, one along +y.
+* ``corridor``: head-on swap in a corridor between two polygon walls.
+* ``random``: random starts and goals in a box, each set at least a footprint apart.
+
+Models cycle through the catalog unless ``model`` names one (``xavier`` gives holonomic
+scenarios, as ORCA needs). Priorities are 1..N by index, or all 1 with ``same_priority``. Every
+scenario is validated before it is returned; the circle radius, stream spacing and box size grow
+with N so that starts never overlap.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from qpcoord.robots.catalog import CATALOG
+from qpcoord.scenario import Scenario, parse_scenario
+
+FAMILIES = ("circle", "crossing", "corridor", "random")
+#: Models a mixed family cycles through.
+MIXED_MODELS = ("xavier", "scout2", "peoplebot", "bullwinkle")
+#: Free space kept between two footprints at start and at goal (m).
+GAP_M = 0.3
+#: Free space between the outermost robots and the world's walls (m).
+MARGIN_M = 1.5
+
+
+def _models(n: int, model: str | None) -> list[str]:
+    return [model] * n if model else [MIXED_MODELS[i % len(MIXED_MODELS)] for i in range(n)]
+
+
+def _pitch(models: list[str]) -> float:
+    return 2.0 * max(CATALOG[m].radius_m for m in models) + GAP_M
+
+
+def _circle(n: int, rng: np.random.Generator, models: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    radius = max(3.0, n * _pitch(models) / (2.0 * np.pi))
+    angles = 2.0 * np.pi * np.arange(n) / n + rng.uniform(-0.02, 0.02, n)
+    r = radius + rng.uniform(-0.05, 0.05, n)
+    starts = np.stack([r * np.cos(angles), r * np.sin(angles)], axis=1)
+    return starts, -starts
+
+
+def _crossing(n: int, rng: np.random.Generator, models: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    pitch = _pitch(models)
+    a, b = (n + 1) // 2, n // 2
+    half = max(3.0, 0.5 * max(a, b) * pitch + 2.0)
+    lanes_a = (np.arange(a) - (a - 1) / 2) * pitch
+    lanes_b = (np.arange(b) - (b - 1) / 2) * pitch
+    jitter = rng.uniform(-0.05, 0.05, n)
+    starts = np.concatenate(
+        [np.stack([np.full(a, -half), lanes_a], 1), np.stack([lanes_b, np.full(b, -half)], 1)]
+    )
+    goals = np.concatenate(
+        [np.stack([np.full(a, half), lanes_a], 1), np.stack([lanes_b, np.full(b, half)], 1)]
+    )
+    starts[:, 0] += jitter
+    return starts, goals
+
+
+def _corridor(n: int, rng: np.random.Generator, models: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    pitch = _pitch(models)
+    a = (n + 1) // 2
+    rows = max(1, min(2, a))
+    columns = int(np.ceil(a / rows))
+    lane_y = (np.arange(rows) - (rows - 1) / 2) * pitch
+    xs = 3.0 + np.arange(columns) * pitch
+    left = np.array([[-x, y] for x in xs for y in lane_y])[:a]
+    right = np.array([[x, y] for x in xs for y in lane_y])[: n - a]
+    left[:, 1] += rng.uniform(-0.03, 0.03, left.shape[0])
+    starts = np.concatenate([left, right])
+    # Each robot swaps to the mirror of its start: head-on with the robot that starts there.
+    return starts, np.stack([-starts[:, 0], starts[:, 1]], axis=1)
+
+
+def _random(n: int, rng: np.random.Generator, models: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    pitch = _pitch(models)
+    half = max(3.0, 0.5 * np.sqrt(n) * pitch * 2.0)
+
+    def sample() -> np.ndarray:
+        points: list[np.ndarray] = []
+        while len(points) < n:
+            p = rng.uniform(-half, half, 2)
+            if all(np.linalg.norm(p - q) >= pitch for q in points):
+                points.append(p)
+        return np.array(points)
+
+    return sample(), sample()
+
+
+LAYOUTS = {"circle": _circle, "crossing": _crossing, "corridor": _corridor, "random": _random}
+
+
+def generate(
+    family: str, robots: int, seed: int, *, model: str | None = None, same_priority: bool = False
+) -> dict[str, Any]:
+    """The scenario mapping of one family member (validated)."""
+    if family not in LAYOUTS:
+        raise ValueError(f"unknown family {family!r} (known: {', '.join(FAMILIES)})")
+    if robots < 1:
+        raise ValueError(f"need at least one robot, got {robots}")
+    if model is not None and model not in CATALOG:
+        raise ValueError(f"unknown model {model!r} (known: {', '.join(sorted(CATALOG))})")
+    rng = np.random.default_rng(seed)
+    models = _models(robots, model)
+    starts, goals = LAYOUTS[family](robots, rng, models)
+    extent = float(np.abs(np.concatenate([starts, goals])).max()) + MARGIN_M
+    headings = np.arctan2(goals[:, 1] - starts[:, 1], goals[:, 0] - starts[:, 0])
+    longest = float(np.linalg.norm(goals - starts, axis=1).max())
+    slowest = min(CATALOG[m].v_max_mps for m in models)
+    entries = []
+    for i in range(robots):
+        th = round(float(headings[i]), 4)
+        entries.append(
+            {
+                "name": f"r{i:03d}",
+                "model": models[i],
+                "priority": 1 if same_priority else i + 1,
+                "start": [round(float(starts[i, 0]), 3), round(float(starts[i, 1]), 3), th],
+                "goal": [round(float(goals[i, 0]), 3), round(float(goals[i, 1]), 3), th],
+            }
+        )
+    world: dict[str, Any] = {"bounds": [-extent, -extent, extent, extent]}
+    if family == "corridor":
+        width = (
+            float(np.abs(starts[:, 1]).max())
+            + CATALOG[max(models, key=lambda m: CATALOG[m].radius_m)].radius_m
+            + 1.2
+        )
+        world["obstacles"] = [
+            {
+                "polygon": [
+                    [-extent + 2.0, width],
+                    [extent - 2.0, width],
+                    [extent - 2.0, width + 0.5],
+                    [-extent + 2.0, width + 0.5],
+                ]
+            },
+            {
+                "polygon": [
+                    [-extent + 2.0, -width - 0.5],
+                    [extent - 2.0, -width - 0.5],
+                    [extent - 2.0, -width],
+                    [-extent + 2.0, -width],
+                ]
+            },
+        ]
+    data = {
+        "name": f"{family}-n{robots}-s{seed}",
+        "description": f"generated: {family}, {robots} robots, seed {seed}",
+        "time": {"dt": 0.1, "limit": round(3.0 * longest / slowest + 30.0, 1)},
+        "world": world,
+        "robots": entries,
+    }
+    parse_scenario(data, source=f"<generated {data['name']}>")
+    return data
+
+
+def write(family: str, robots: int, seed: int, out_dir: str | Path, **kwargs: Any) -> Path:
+    """Write one generated scenario file and return its path."""
+    data = generate(family, robots, seed, **kwargs)
+    path = Path(out_dir) / f"{data['name']}.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def scenario(family: str, robots: int, seed: int, **kwargs: Any) -> Scenario:
+    """A generated scenario as a validated model."""
+    data = generate(family, robots, seed, **kwargs)
+    return parse_scenario(data, source=f"<generated {data['name']}>")
