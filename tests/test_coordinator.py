@@ -118,3 +118,31 @@ def test_a_run_that_cannot_finish_stops_at_the_time_limit() -> None:
     result = solve(parse_scenario(scenario_dict(time={"dt": 0.1, "limit": 2.0})))
     assert result.times_s[-1] == pytest.approx(2.0)
     assert not result.metrics.success and not result.robot_metrics[0].reached
+
+
+def test_robots_out_of_reach_are_left_out() -> None:
+    from scipy.spatial import cKDTree
+
+    from qpcoord.coordinator import robots_in_reach
+
+    chord = np.stack([np.linspace(0.0, 4.0, 9), np.zeros(9)], axis=1)
+    others = np.array([[2.0, 1.0], [2.0, 1.9], [6.0, 0.0], [-1.5, 0.0]])
+    found = robots_in_reach(chord, 1.5, cKDTree(others), np.arange(4))
+    assert found == {0, 3}
+
+
+@pytest.mark.parametrize("repulsion", ["current", "predicted"])
+def test_the_spatial_index_changes_nothing_but_the_cost(repulsion: str) -> None:
+    from qpcoord.generate import scenario as generated
+
+    s = generated("random", 12, 2, model="xavier")
+    s = s.model_copy(
+        update={
+            "time": s.time.model_copy(update={"limit": 8.0}),
+            "method": s.method.model_copy(update={"repulsion": repulsion}),
+        }
+    )
+    for update in ("force", "qp"):
+        indexed = solve(s, update)
+        every = solve(s, update, spatial_index=False)
+        np.testing.assert_allclose(indexed.poses, every.poses, atol=1e-6)

@@ -1,0 +1,178 @@
+"""Batch runs at scale: backends agree, a killed batch resumes exactly, failures are rows."""
+
+from __future__ import annotations
+
+import csv
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from qpcoord import coordinator
+from qpcoord.batch import TIMING_COLUMNS, collect_files, run_batch
+from qpcoord.executors import DaskExecutor, LocalPool
+from qpcoord.generate import write
+from tests.conftest import PAPER
+
+
+def _table(path: Path) -> list[dict[str, str]]:
+    with path.open() as f:
+        return [
+            {k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in csv.DictReader(f)
+        ]
+
+
+def _tables(out: Path) -> tuple[list[dict[str, str]], list[dict[str, str]]]:
+    return _table(out / "runs.csv"), _table(out / "robots.csv")
+
+
+@pytest.fixture(scope="module")
+def small_set(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    src = tmp_path_factory.mktemp("scenarios")
+    for name in ("fig7_basic.yaml", "fig8_first.yaml", "fig9_second.yaml"):
+        shutil.copy(PAPER / name, src / name)
+    return src
+
+
+def _run(src: Path, out: Path, **kwargs: object) -> None:
+    outcome = run_batch(
+        collect_files([src]), out, ["force", "qp"], plot=False, log=lambda _: None, **kwargs
+    )  # type: ignore[arg-type]
+    assert outcome.exit_code == 0
+
+
+def test_dask_local_cluster_pool_and_one_worker_give_the_same_tables(
+    small_set: Path, tmp_path: Path
+) -> None:
+    _run(small_set, tmp_path / "one", executor=LocalPool(1))
+    _run(small_set, tmp_path / "pool", executor=LocalPool(2))
+    dask = DaskExecutor(local_workers=2)
+    try:
+        _run(small_set, tmp_path / "dask", executor=dask)
+    finally:
+        dask.close()
+    reference = _tables(tmp_path / "one")
+    assert len(reference[0]) == 6 and len(reference[1]) == 12
+    assert _tables(tmp_path / "pool") == reference
+    assert _tables(tmp_path / "dask") == reference
+
+
+def test_sigkill_halfway_then_resume_gives_the_uninterrupted_tables(tmp_path: Path) -> None:
+    src = tmp_path / "in"
+    for seed in range(6):
+        write("random", 2, seed, src, model="xavier")
+    full = tmp_path / "full"
+    assert (
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "qpcoord.cli",
+                "batch",
+                str(src),
+                "--out",
+                str(full),
+                "--workers",
+                "1",
+            ],
+            capture_output=True,
+        ).returncode
+        == 0
+    )
+
+    out = tmp_path / "killed"
+    cmd = [
+        sys.executable,
+        "-m",
+        "qpcoord.cli",
+        "batch",
+        str(src),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+    ]
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
+    deadline = time.monotonic() + 120
+    while len(list(out.glob("*/force/summary.json"))) < 3 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done = len(list(out.glob("*/force/summary.json")))
+    assert 3 <= done < 6, done
+    assert not (out / "runs.csv").exists()  # tables are written once, at the end
+
+    resumed = subprocess.run([*cmd, "--resume"], capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"resume: {done} run(s) complete" in resumed.stderr
+    assert _tables(out) == _tables(full)
+    assert not list(out.glob("*/.*"))  # no temporary leftovers of the killed run
+
+
+def test_a_raising_run_and_a_timed_out_run_are_error_rows(
+    small_set: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    original = coordinator.solve
+
+    def flaky(scenario, update=None, *, timeout_s=None):  # type: ignore[no-untyped-def]
+        if scenario.name == "fig8-first":
+            raise RuntimeError("boom")
+        if scenario.name == "fig9-second":
+            timeout_s = 1e-9
+        return original(scenario, update, timeout_s=timeout_s)
+
+    # Forked pool workers inherit the patched module.
+    monkeypatch.setattr("qpcoord.batch.solve", flaky)
+    outcome = run_batch(
+        collect_files([small_set]),
+        tmp_path,
+        ["force"],
+        plot=False,
+        executor=LocalPool(2),
+        log=lambda _: None,
+    )
+    assert outcome.exit_code == 1 and outcome.failed == 2
+    rows = {r["scenario"]: r for r in _table(tmp_path / "runs.csv")}
+    assert rows["fig7-basic"]["success"] == "yes" and rows["fig7-basic"]["error"] == ""
+    assert "RuntimeError: boom" in rows["fig8-first"]["error"]
+    assert "timed out" in rows["fig9-second"]["error"]
+
+
+def test_a_worker_that_dies_loses_only_its_own_run(
+    small_set: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    original = coordinator.solve
+
+    def dying(scenario, update=None, *, timeout_s=None):  # type: ignore[no-untyped-def]
+        if scenario.name == "fig8-first":
+            os._exit(3)
+        return original(scenario, update, timeout_s=timeout_s)
+
+    monkeypatch.setattr("qpcoord.batch.solve", dying)
+    outcome = run_batch(
+        collect_files([small_set]),
+        tmp_path,
+        ["force"],
+        plot=False,
+        executor=LocalPool(2),
+        log=lambda _: None,
+    )
+    rows = {r["scenario"]: r for r in _table(tmp_path / "runs.csv")}
+    assert outcome.failed == 1
+    assert "worker process died" in rows["fig8-first"]["error"]
+    assert rows["fig7-basic"]["success"] == "yes" and rows["fig9-second"]["success"] == "yes"
+
+
+def test_cli_timeout_gives_an_error_row(small_set: Path, tmp_path: Path) -> None:
+    target = str(small_set / "fig8_first.yaml")
+    cmd = [sys.executable, "-m", "qpcoord.cli", "batch", target, "--out", str(tmp_path)]
+    proc = subprocess.run([*cmd, "--timeout", "0.001"], capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert "timed out after 0.001 s" in _table(tmp_path / "runs.csv")[0]["error"]
