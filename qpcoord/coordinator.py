@@ -9,6 +9,12 @@ At each sampling time (DESIGN.md "One run"):
    chords' way poses matched by how far ahead of the robot they lie (``predicted``);
 2. every robot moves for ``dt`` along its chord within its drive's limits.
 
+Repulsion ranges: ``d_r`` for a moving robot; for what does not move -- static obstacles, the
+walls, and robots settled at their goals -- ``min(d_r, c)`` with ``c`` the clearance the robot's
+own goal has from it. A valid goal may lie closer than ``d_r`` to a wall or to another robot's
+goal; with the full range the way poses that crowd the goal (``first``) would be pushed off it
+for good, and the robot would hover instead of settling. Eq. 3 still pushes out of contact.
+
 All robots see the same snapshot of poses, so robots of equal priority are treated alike
 whatever their order in the file. Only robots within reach enter a robot's update
 (:func:`robots_in_reach`): a KD-tree returns the robots that some way pose of the chord has
@@ -52,6 +58,7 @@ class _Agent:
     updater: ChordUpdate
     goal: Array
     goal_heading_rad: float
+    static_ranges_m: Array
     tracking_err_max_m: float = 0.0
 
 
@@ -60,6 +67,16 @@ def _distance_to_polyline(point: Array, path: Array) -> float:
         return float(np.linalg.norm(point - path[0]))
     c = closest_on_segments(point[None], path[:-1], path[1:])[0]
     return float(np.min(np.linalg.norm(c - point, axis=1)))
+
+
+def _goal_ranges(scenario: Scenario, goal: Array, radius_m: float) -> Array:
+    """Ranges toward the static obstacles and walls, in ObstacleField column order."""
+    centres, radii, polygons, bounds = _static_field(scenario)
+    field = ObstacleField(
+        disc_centres=centres, disc_radii_m=radii, polygons=polygons, bounds=bounds
+    )
+    clearance, _ = field.clearance(goal[None], radius_m)
+    return np.asarray(np.clip(clearance[0], 0.0, scenario.method.d_r))
 
 
 def _agents(scenario: Scenario, update: str) -> list[_Agent]:
@@ -88,6 +105,7 @@ def _agents(scenario: Scenario, update: str) -> list[_Agent]:
                 updater=make_update(update, m),
                 goal=goal,
                 goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
+                static_ranges_m=_goal_ranges(scenario, goal, model.radius_m),
             )
         )
     return agents
@@ -167,6 +185,7 @@ def solve(
         if timeout_s is not None and _time.perf_counter() - wall_start > timeout_s:
             raise RunTimeout(f"timed out after {timeout_s:g} s at t = {times[-1]:.1f} s")
         present = np.array([a.state.position for a in agents])
+        parked = np.array([_settled(a, m.goal_tolerance, m.heading_tolerance, dt) for a in agents])
         before = [(a.chord.poses.copy(), a.chord.pursued) for a in agents]
         cycle_start = _time.perf_counter()
         for a in agents:
@@ -204,11 +223,14 @@ def solve(
                 centres = np.concatenate([moving, fixed], axis=1)
             else:
                 centres = np.concatenate([present[others].reshape(-1, 2), s_centres])
+            goal_gap = np.linalg.norm(present[others] - a.goal, axis=1) - radii[i] - radii[others]
+            robot_ranges = np.where(parked[others], np.clip(goal_gap, 0.0, m.d_r), m.d_r)
             field = ObstacleField(
                 disc_centres=centres,
                 disc_radii_m=np.concatenate([radii[others], s_radii]),
                 polygons=s_polygons,
                 bounds=bounds,
+                ranges_m=np.concatenate([robot_ranges, a.static_ranges_m]),
             )
             failures += a.updater.update(a.chord, field, a.params, m.iterations).failures
         cycle_ms.append((_time.perf_counter() - cycle_start) * 1e3)

@@ -96,8 +96,11 @@ def elastic_jacobian(points: Array, k_c: float) -> Array:
     return np.asarray(k_c * blocks)
 
 
-def repulsive_force(clearance: Array, normals: Array, k_r: float, d_r_m: float) -> Array:
-    """Eq. 3 summed over obstacles: ``clearance`` (N, K), ``normals`` (N, K, D) -> (N, D)."""
+def repulsive_force(clearance: Array, normals: Array, k_r: float, d_r_m: float | Array) -> Array:
+    """Eq. 3 summed over obstacles: ``clearance`` (N, K), ``normals`` (N, K, D) -> (N, D).
+
+    ``d_r_m`` is one range, or one per obstacle (K,).
+    """
     magnitude = k_r * np.maximum(d_r_m - clearance, 0.0)
     return np.asarray(np.einsum("nk,nkd->nd", magnitude, normals))
 
@@ -108,7 +111,7 @@ def net_force(chord: Chord, field: ObstacleField, params: ChordParams) -> Array:
     force = elastic_force(chord.poses, params.k_c)
     if field.count:
         d, n = field.clearance(interior, params.radius_m)
-        force = force + repulsive_force(d, n, params.k_r, params.d_r_m)
+        force = force + repulsive_force(d, n, params.k_r, field.ranges(params.d_r_m))
     return np.where(chord.movable()[1:-1, None], force, 0.0)
 
 

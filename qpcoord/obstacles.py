@@ -26,12 +26,19 @@ class ObstacleField:
         disc_radii_m: (K,) disc radii.
         polygons: static polygons, each (V, 2).
         bounds: ``(xmin, ymin, xmax, ymax)`` walls the robot must stay inside, or ``None``.
+        ranges_m: repulsion range per obstacle, in :meth:`clearance`'s column order (discs,
+            polygons, then the four walls), or ``None`` for the scenario's ``d_r`` everywhere.
     """
 
     disc_centres: Array = field(default_factory=lambda: np.zeros((0, 2)))
     disc_radii_m: Array = field(default_factory=lambda: np.zeros(0))
     polygons: tuple[Array, ...] = ()
     bounds: Array | None = None
+    ranges_m: Array | None = None
+
+    def ranges(self, d_r_m: float) -> Array:
+        """The repulsion range of every obstacle: (K,)."""
+        return np.full(self.count, d_r_m) if self.ranges_m is None else self.ranges_m
 
     @property
     def count(self) -> int:

@@ -182,13 +182,14 @@ class ChordQp:
             d, n = field.clearance(interior, p.radius_m)
         else:
             d, n = np.zeros((M, 0)), np.zeros((M, 0, 2))
-        active = d < p.d_r_m
+        ranges = field.ranges(p.d_r_m)[None, :] if K else np.zeros((1, 0))
+        active = d < ranges
         moving = chord.movable()[1:-1]
 
         q = np.concatenate([-ef.ravel(), np.zeros(self.n_slack)])
         values = [np.ones(self.n), np.concatenate([n, np.ones((M, K, 1))], axis=2).ravel()]
         box = np.repeat(np.where(moving, s.trust_region_m, 0.0), 2)
-        lower = [-box, np.zeros(self.n_slack), np.where(active, p.d_r_m - d, -np.inf).ravel()]
+        lower = [-box, np.zeros(self.n_slack), np.where(active, ranges - d, -np.inf).ravel()]
         upper = [box, np.full(self.n_slack, np.inf), np.full(self.n_slack, np.inf)]
         if s.d_safe_m is not None:
             values.append(n.ravel())
