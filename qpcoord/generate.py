@@ -25,8 +25,9 @@ from qpcoord.scenario import Scenario, parse_scenario
 FAMILIES = ("circle", "crossing", "corridor", "random")
 #: Models a mixed family cycles through.
 MIXED_MODELS = ("xavier", "scout2", "peoplebot", "bullwinkle")
-#: Free space kept between two footprints at start and at goal (m).
-GAP_M = 0.3
+#: Free space kept between two footprints at start and at goal (m): the default repulsion range
+#: d_r, so that no robot starts or ends inside another's range.
+GAP_M = 0.8
 #: Free space between the outermost robots and the world's walls (m).
 MARGIN_M = 1.5
 
@@ -167,7 +168,12 @@ def write(family: str, robots: int, seed: int, out_dir: str | Path, **kwargs: An
     data = generate(family, robots, seed, **kwargs)
     path = Path(out_dir) / f"{data['name']}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    options = (f" --model {kwargs['model']}" if kwargs.get("model") else "") + (
+        " --same-priority" if kwargs.get("same_priority") else ""
+    )
+    header = f"# qpcoord generate {family} --robots {robots} --seed {seed}{options}\n"
+    body = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
+    path.write_text(header + body)
     return path
 
 
