@@ -146,3 +146,14 @@ def test_the_spatial_index_changes_nothing_but_the_cost(repulsion: str) -> None:
         indexed = solve(s, update)
         every = solve(s, update, spatial_index=False)
         np.testing.assert_allclose(indexed.poses, every.poses, atol=1e-6)
+
+
+def test_goals_closer_than_d_r_to_walls_and_to_each_other_are_reached() -> None:
+    """Two robots whose goals are 0.3 m apart (edge to edge), one of them 0.5 m from a wall."""
+    a = {"name": "a", "model": "xavier", "priority": 1, "start": [-3.0, 1.5, 0.0]}
+    b = {"name": "b", "model": "peoplebot", "priority": 2, "start": [-3.0, -1.0, 0.0]}
+    robots = [{**a, "goal": [2.0, 0.0, 0.0]}, {**b, "goal": [2.0, -0.91, 0.0]}]
+    world = {"bounds": [-5.0, -1.71, 5.0, 3.0]}  # b's goal: 0.5 m from the lower wall
+    result = solve(parse_scenario(scenario_dict(name="close-goals", world=world, robots=robots)))
+    assert result.metrics.success
+    assert all(r.reached for r in result.robot_metrics)
