@@ -176,3 +176,18 @@ def test_cli_timeout_gives_an_error_row(small_set: Path, tmp_path: Path) -> None
     proc = subprocess.run([*cmd, "--timeout", "0.001"], capture_output=True, text=True)
     assert proc.returncode == 1
     assert "timed out after 0.001 s" in _table(tmp_path / "runs.csv")[0]["error"]
+
+
+def test_cli_submits_to_an_existing_dask_scheduler(small_set: Path, tmp_path: Path) -> None:
+    from distributed import LocalCluster
+
+    from qpcoord.cli import main
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None) as cluster:
+        target = str(small_set / "fig7_basic.yaml")
+        code = main(
+            ["batch", target, "--out", str(tmp_path), "--scheduler", cluster.scheduler_address]
+        )
+    assert code == 0
+    (row,) = _table(tmp_path / "runs.csv")
+    assert row["scenario"] == "fig7-basic" and row["success"] == "yes"
