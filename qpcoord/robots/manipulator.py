@@ -1,0 +1,95 @@
+"""Kinematics of a mobile manipulator from its MJCF file: control points and their Jacobians.
+
+The model (``bullwinkle.xml`` beside this file, or a user file with the same conventions: base
+slide x, slide y, hinge yaw, each joint in its own nested body, then the arm joints; control
+points as sites ``cp_*`` sized by their radius, ``cp_ee`` the end effector) is loaded by
+Pinocchio, which gives, for a configuration ``q = (x, y, yaw, q_arm)``, each control point's
+world position ``p_i(q)`` and its Jacobian ``J_i = d p_i / d q`` (``computeFrameJacobian`` in
+``LOCAL_WORLD_ALIGNED``: the linear part is the world-frame velocity of the point). MuJoCo loads
+the same file (for mink), and the tests check that both agree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from qpcoord.geometry import Array
+
+BULLWINKLE_MJCF = Path(__file__).with_name("bullwinkle.xml")
+CONTROL_POINT_PREFIX = "cp_"
+END_EFFECTOR = "cp_ee"
+BASE_DOF = 3
+
+
+@dataclass(frozen=True)
+class ControlPoint:
+    name: str
+    radius_m: float
+
+
+class Manipulator:
+    """Control-point kinematics of one MJCF mobile manipulator (Pinocchio)."""
+
+    def __init__(self, path: str | Path = BULLWINKLE_MJCF) -> None:
+        self.path = Path(path)
+        built = pin.buildModelFromMJCF(str(self.path))
+        self.model = built[0] if isinstance(built, tuple) else built
+        self.data = self.model.createData()
+        mj = mujoco.MjModel.from_xml_path(str(self.path))
+        names = [mj.site(i).name for i in range(mj.nsite)]
+        self.control_points = tuple(
+            ControlPoint(n, float(mj.site_size[i, 0]))
+            for i, n in enumerate(names)
+            if n.startswith(CONTROL_POINT_PREFIX)
+        )
+        if END_EFFECTOR not in [c.name for c in self.control_points]:
+            raise ValueError(f"{self.path}: no site named {END_EFFECTOR!r}")
+        self._frames = [self.model.getFrameId(c.name) for c in self.control_points]
+        if self.model.nq != self.model.nv:
+            raise ValueError(f"{self.path}: every joint must be a 1-DoF slide or hinge")
+
+    @property
+    def dof(self) -> int:
+        return int(self.model.nq)
+
+    @property
+    def arm_dof(self) -> int:
+        return self.dof - BASE_DOF
+
+    @property
+    def lower(self) -> Array:
+        return np.asarray(self.model.lowerPositionLimit, dtype=float)
+
+    @property
+    def upper(self) -> Array:
+        return np.asarray(self.model.upperPositionLimit, dtype=float)
+
+    def index(self, name: str) -> int:
+        return [c.name for c in self.control_points].index(name)
+
+    def positions(self, q: Array) -> Array:
+        """World positions of the control points: (C, 3)."""
+        pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
+        return np.array([self.data.oMf[f].translation for f in self._frames])
+
+    def jacobians(self, q: Array) -> Array:
+        """``d p_i / d q`` of every control point: (C, 3, n)."""
+        q = np.asarray(q, dtype=float)
+        pin.computeJointJacobians(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        return np.array(
+            [pin.getFrameJacobian(self.model, self.data, f, frame)[:3] for f in self._frames]
+        )
+
+
+@cache
+def bullwinkle() -> Manipulator:
+    """The catalog's Bullwinkle, loaded once."""
+    return Manipulator(BULLWINKLE_MJCF)
