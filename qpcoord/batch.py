@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import sys
 import time
@@ -199,8 +200,6 @@ def make_executor(workers: int | None, scheduler: str | None, dask_local: int | 
         return DaskExecutor(scheduler=scheduler)
     if dask_local is not None:
         return DaskExecutor(local_workers=dask_local)
-    import os
-
     return LocalPool(workers or os.cpu_count() or 1)
 
 

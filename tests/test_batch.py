@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from qpcoord import coordinator
-from qpcoord.batch import TIMING_COLUMNS, collect_files, run_batch
+from qpcoord.batch import TIMING_COLUMNS, BatchOutcome, collect_files, run_batch
 from qpcoord.executors import DaskExecutor, LocalPool
 from qpcoord.generate import write
 from tests.conftest import PAPER
@@ -44,6 +44,12 @@ def _run(src: Path, out: Path, **kwargs: object) -> None:
         collect_files([src]), out, ["force", "qp"], plot=False, log=lambda _: None, **kwargs
     )  # type: ignore[arg-type]
     assert outcome.exit_code == 0
+
+
+def _run_force(src: Path, out: Path) -> BatchOutcome:
+    return run_batch(
+        collect_files([src]), out, ["force"], plot=False, executor=LocalPool(2), log=lambda _: None
+    )
 
 
 def test_dask_local_cluster_pool_and_one_worker_give_the_same_tables(
@@ -130,14 +136,7 @@ def test_a_raising_run_and_a_timed_out_run_are_error_rows(
 
     # Forked pool workers inherit the patched module.
     monkeypatch.setattr("qpcoord.batch.solve", flaky)
-    outcome = run_batch(
-        collect_files([small_set]),
-        tmp_path,
-        ["force"],
-        plot=False,
-        executor=LocalPool(2),
-        log=lambda _: None,
-    )
+    outcome = _run_force(small_set, tmp_path)
     assert outcome.exit_code == 1 and outcome.failed == 2
     rows = {r["scenario"]: r for r in _table(tmp_path / "runs.csv")}
     assert rows["fig7-basic"]["success"] == "yes" and rows["fig7-basic"]["error"] == ""
@@ -156,14 +155,7 @@ def test_a_worker_that_dies_loses_only_its_own_run(
         return original(scenario, update, timeout_s=timeout_s)
 
     monkeypatch.setattr("qpcoord.batch.solve", dying)
-    outcome = run_batch(
-        collect_files([small_set]),
-        tmp_path,
-        ["force"],
-        plot=False,
-        executor=LocalPool(2),
-        log=lambda _: None,
-    )
+    outcome = _run_force(small_set, tmp_path)
     rows = {r["scenario"]: r for r in _table(tmp_path / "runs.csv")}
     assert outcome.failed == 1
     assert "worker process died" in rows["fig8-first"]["error"]
