@@ -52,16 +52,19 @@ class ObstacleField3D:
     Attributes:
         centres: (K, 2) cylinder axes; ``radii_m`` (K,), ``heights_m`` (K,).
         polygons: static footprints with their heights, ``(vertices (V, 2), height_m)``.
+        bounds: the world's walls (vertical planes, unbounded height), or ``None``.
     """
 
     centres: Array = field(default_factory=lambda: np.zeros((0, 2)))
     radii_m: Array = field(default_factory=lambda: np.zeros(0))
     heights_m: Array = field(default_factory=lambda: np.zeros(0))
     polygons: tuple[tuple[Array, float], ...] = ()
+    bounds: Array | None = None
 
     @property
     def count(self) -> int:
-        return int(self.radii_m.shape[0]) + len(self.polygons)
+        walls = 4 if self.bounds is not None else 0
+        return int(self.radii_m.shape[0]) + len(self.polygons) + walls
 
     def clearance(self, points: Array, radii_m: Array) -> tuple[Array, Array]:
         """Clearances (N, K) and unit normals (N, K, 3) of spheres at ``points`` (N, 3)."""
@@ -81,6 +84,12 @@ class ObstacleField3D:
             d, n = _extruded(rho, away, z, np.asarray(height))
             ds.append(d[:, None])
             ns.append(n[:, None])
+        if self.bounds is not None:
+            xmin, ymin, xmax, ymax = self.bounds
+            x, y = points[:, 0], points[:, 1]
+            ds.append(np.stack([x - xmin, y - ymin, xmax - x, ymax - y], axis=1))
+            walls = np.array([[1.0, 0, 0], [0, 1.0, 0], [-1.0, 0, 0], [0, -1.0, 0]])
+            ns.append(np.broadcast_to(walls, (points.shape[0], 4, 3)))
         if not ds:
             return np.zeros((points.shape[0], 0)), np.zeros((points.shape[0], 0, 3))
         return np.concatenate(ds, axis=1) - radii_m[:, None], np.concatenate(ns, axis=1)

@@ -1,0 +1,130 @@
+"""The manipulator's chord update as mink QPs, one per way pose (targets frozen from neighbours).
+
+Per way pose ``j``: a position-only ``FrameTask`` per control point toward its Eq. 2 target
+``t_i = p_i^{j-1} + w_ij (p_i^{j+1} - p_i^{j-1})`` with cost ``sqrt(k_c,i)`` (mink squares
+costs), the :class:`~qpcoord.qp.mink_tasks.RepulsionTask` for the active pairs, damping ``mu``,
+``ConfigurationLimit`` and ``VelocityLimit`` (the step per iteration bounded by the trust
+region), and -- when the scenario asks -- the end-effector line as a constraint. Solved with
+OSQP through ``mink.solve_ik``. Without active pairs, the linear term is ``-sum_i J_i^T ef_i``,
+so the fixed points are the force method's. After each iteration every way pose is projected
+back onto the end-effector line (:meth:`EndEffectorLineTask.project`), which removes the
+second-order drift of the linearised constraint. A QP that fails keeps its way pose and is
+counted (the arm's force step, the planar fallback, is stable only for tiny step gains).
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import mink
+import mujoco
+import numpy as np
+from qpsolvers.warnings import SparseConversionWarning
+
+from qpcoord.arm_chord import ArmChordParams, control_point_paths
+from qpcoord.chord import Chord
+from qpcoord.forces import UpdateReport
+from qpcoord.geometry import Array
+from qpcoord.obstacles3d import ObstacleField3D
+from qpcoord.qp.mink_tasks import EndEffectorLineTask, RepulsionTask
+from qpcoord.robots.manipulator import END_EFFECTOR, Manipulator
+
+#: OSQP on the arm QPs: ill-conditioned (end-effector weights of hundreds) and small, so a
+#: moderate tolerance with room to iterate; tighter ones make its infeasibility test misfire.
+ARM_OSQP_SETTINGS: dict[str, Any] = {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 20000}
+
+
+class ArmQpUpdate:
+    """Relaxes a manipulator chord with mink QPs; keeps the end effector on a line if given."""
+
+    name = "qp"
+
+    def __init__(
+        self,
+        arm: Manipulator,
+        *,
+        mu: float = 1e-3,
+        trust_region: float = 0.3,
+        ee_line: tuple[Array, Array] | None = None,
+        solver: str = "osqp",
+    ) -> None:
+        self.arm = arm
+        self.mj = mujoco.MjModel.from_xml_path(str(arm.path))
+        self.configuration = mink.Configuration(self.mj)
+        self.mu, self.solver = mu, solver
+        names = [self.mj.joint(i).name for i in range(self.mj.njnt)]
+        self.limits = [
+            mink.ConfigurationLimit(self.mj),
+            mink.VelocityLimit(self.mj, {n: trust_region for n in names}),
+        ]
+        self.cp_names = [c.name for c in arm.control_points]
+        self.frame_tasks = [
+            mink.FrameTask(n, "site", position_cost=1.0, orientation_cost=0.0)
+            for n in self.cp_names
+        ]
+        self.repulsion: RepulsionTask | None = None
+        self.line = EndEffectorLineTask(END_EFFECTOR, *ee_line) if ee_line is not None else None
+
+    def _step(
+        self, q: Array, targets: Array, field: ObstacleField3D, params: ArmChordParams
+    ) -> Array:
+        self.configuration.update(q)
+        for task, target, k in zip(self.frame_tasks, targets, params.k_c, strict=True):
+            task.set_position_cost(np.sqrt(k))
+            rotation = mink.SO3.from_matrix(
+                self.configuration.get_transform_frame_to_world(task.frame_name, "site")
+                .rotation()
+                .as_matrix()
+            )
+            task.set_target(mink.SE3.from_rotation_and_translation(rotation, target))
+        tasks: list[mink.Task] = list(self.frame_tasks)
+        if field.count:
+            if self.repulsion is None:
+                self.repulsion = RepulsionTask(params.k_r)
+            points = self.arm.positions(q)
+            radii = np.array([c.radius_m for c in self.arm.control_points])
+            d, n = field.clearance(points, radii)
+            i, k = np.nonzero(d < params.d_r_m)
+            self.repulsion.set_pairs(
+                [self.cp_names[c] for c in i], n[i, k], d[i, k], np.full(i.size, params.d_r_m)
+            )
+            if i.size:
+                tasks.append(self.repulsion)
+        constraints = [self.line] if self.line is not None else None
+        tolerance: dict[str, Any] = ARM_OSQP_SETTINGS if self.solver == "osqp" else {}
+        with warnings.catch_warnings():
+            # mink hands qpsolvers dense matrices; the conversion warning is about speed only.
+            warnings.simplefilter("ignore", SparseConversionWarning)
+            velocity = mink.solve_ik(
+                self.configuration, tasks, dt=1.0, solver=self.solver, damping=self.mu,
+                limits=self.limits, constraints=constraints, **tolerance,
+            )  # fmt: skip
+        return np.asarray(velocity)
+
+    def update(
+        self, chord: Chord, field: ObstacleField3D, params: ArmChordParams, iterations: int
+    ) -> UpdateReport:
+        failures = 0
+        for _ in range(iterations):
+            paths = control_point_paths(self.arm, chord.poses)
+            prev, here, nxt = paths[:-2], paths[1:-1], paths[2:]
+            a = np.linalg.norm(here - prev, axis=-1, keepdims=True)
+            b = np.linalg.norm(nxt - here, axis=-1, keepdims=True)
+            w = np.where(a + b > 0, a / np.maximum(a + b, 1e-12), 0.5)
+            targets = prev + w * (nxt - prev)
+            steps = np.zeros_like(chord.poses[1:-1])
+            moving = chord.movable()[1:-1]
+            for j in np.nonzero(moving)[0]:
+                try:
+                    steps[j] = self._step(chord.poses[1 + j], targets[j], field, params)
+                except (mink.NoSolutionFound, mink.NotWithinConfigurationLimits):
+                    # Keep the way pose: the arm's force step is stable only for a step gain
+                    # far below 1/k_c,ee, which a QP scenario has no reason to set.
+                    failures += 1
+            chord.poses[1:-1] += steps
+            chord.poses[1:-1] = np.clip(chord.poses[1:-1], self.arm.lower, self.arm.upper)
+            if self.line is not None:
+                for j in np.nonzero(moving)[0]:
+                    chord.poses[1 + j] = self.line.project(self.arm, chord.poses[1 + j])
+        return UpdateReport(iterations=iterations, failures=failures)
