@@ -8,6 +8,11 @@ setting of paper Fig. 10). Measured, as medians over repeats in one process:
   targets, repulsion task, the end-effector line as a constraint, configuration and velocity
   limits), solved through qpsolvers, then projected back onto the line.
 
+Then the mechanism of Fig. 10 on the same chord: the end effector's largest distance from its
+start-goal line and the base's largest lateral detour after relaxing the chord with the QP
+(30 iterations), with the force method at k_c,ee = 500 k_c (2000 iterations, alpha = 0.001, the
+gain that keeps it stable) and with equal k_c (2000 iterations, alpha = 0.1).
+
 Run: ``pip install -e '.[bench]' && python benchmarks/arm_update.py``.
 """
 
@@ -19,7 +24,7 @@ import warnings
 
 import numpy as np
 
-from qpcoord.arm_chord import ArmChordParams, ArmForceUpdate
+from qpcoord.arm_chord import ArmChordParams, ArmForceUpdate, control_point_paths
 from qpcoord.chord import Chord, Modification
 from qpcoord.obstacles3d import ObstacleField3D
 from qpcoord.qp.arm_update import ArmQpUpdate
@@ -61,6 +66,27 @@ def main() -> None:
         update = ArmQpUpdate(arm, ee_line=line, solver=solver)
         ms, failures = per_way_pose_ms(update, ArmChordParams(k_c, 4.0, 0.8, 0.2), 5)
         print(f"| mink+{solver.upper()} | {ms:.3f} | {ms / force_ms:.1f} | {failures} |")
+    print("\n| update | EE distance from its line m | base lateral detour m |")
+    print("|---|---|---|")
+    equal = np.ones(len(arm.control_points))
+    cases = [
+        (
+            "qp, EE line constraint",
+            ArmQpUpdate(arm, ee_line=line),
+            ArmChordParams(k_c, 4.0, 0.8, 0.2),
+            30,
+        ),
+        ("force, k_c,ee = 500", ArmForceUpdate(arm), ArmChordParams(k_c, 4.0, 0.8, 0.001), 2000),
+        ("force, equal k_c", ArmForceUpdate(arm), ArmChordParams(equal, 4.0, 0.8, 0.1), 2000),
+    ]
+    for label, update, params, iterations in cases:
+        chord = Chord.straight(START, GOAL, M, Modification.FIRST)
+        update.update(chord, SCOUT, params, iterations)
+        paths = control_point_paths(arm, chord.poses)[:, ee]
+        u = (line[1] - line[0]) / np.linalg.norm(line[1] - line[0])
+        r = paths - line[0]
+        deviation = np.linalg.norm(r - np.outer(r @ u, u), axis=1).max()
+        print(f"| {label} | {deviation:.2e} | {np.abs(chord.poses[:, 1]).max():.3f} |")
 
 
 if __name__ == "__main__":
