@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -122,20 +123,29 @@ def test_sigkill_halfway_then_resume_gives_the_uninterrupted_tables(tmp_path: Pa
     assert not list(out.glob("*/.*"))  # no temporary leftovers of the killed run
 
 
+def _patch_solve(monkeypatch: pytest.MonkeyPatch, before: Callable[[str], float | None]) -> None:
+    """Make the batch's ``solve`` call ``before(scenario name)`` first; it may return a timeout.
+
+    Forked pool workers inherit the patched module.
+    """
+    original = coordinator.solve
+
+    def patched(scenario, update=None, *, timeout_s=None):  # type: ignore[no-untyped-def]
+        timeout_s = before(scenario.name) or timeout_s
+        return original(scenario, update, timeout_s=timeout_s)
+
+    monkeypatch.setattr("qpcoord.batch.solve", patched)
+
+
 def test_a_raising_run_and_a_timed_out_run_are_error_rows(
     small_set: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    original = coordinator.solve
-
-    def flaky(scenario, update=None, *, timeout_s=None):  # type: ignore[no-untyped-def]
-        if scenario.name == "fig8-first":
+    def flaky(name: str) -> float | None:
+        if name == "fig8-first":
             raise RuntimeError("boom")
-        if scenario.name == "fig9-second":
-            timeout_s = 1e-9
-        return original(scenario, update, timeout_s=timeout_s)
+        return 1e-9 if name == "fig9-second" else None
 
-    # Forked pool workers inherit the patched module.
-    monkeypatch.setattr("qpcoord.batch.solve", flaky)
+    _patch_solve(monkeypatch, flaky)
     outcome = _run_force(small_set, tmp_path)
     assert outcome.exit_code == 1 and outcome.failed == 2
     rows = {r["scenario"]: r for r in _table(tmp_path / "runs.csv")}
@@ -147,14 +157,11 @@ def test_a_raising_run_and_a_timed_out_run_are_error_rows(
 def test_a_worker_that_dies_loses_only_its_own_run(
     small_set: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    original = coordinator.solve
-
-    def dying(scenario, update=None, *, timeout_s=None):  # type: ignore[no-untyped-def]
-        if scenario.name == "fig8-first":
+    def dying(name: str) -> None:
+        if name == "fig8-first":
             os._exit(3)
-        return original(scenario, update, timeout_s=timeout_s)
 
-    monkeypatch.setattr("qpcoord.batch.solve", dying)
+    _patch_solve(monkeypatch, dying)
     outcome = _run_force(small_set, tmp_path)
     rows = {r["scenario"]: r for r in _table(tmp_path / "runs.csv")}
     assert outcome.failed == 1

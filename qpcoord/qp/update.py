@@ -29,7 +29,6 @@ class QpUpdate:
         self.settings = settings or QpSettings()
         self.backend: QpBackend = make_backend(solver)
         self._qp: ChordQp | None = None
-        self.last_status = ""
         #: Wall time of every QP iteration (build, solve, apply), for benchmarks.
         self.iteration_s: list[float] = []
 
@@ -47,7 +46,6 @@ class QpUpdate:
         for _ in range(iterations):
             start = time.perf_counter()
             result = self.backend.solve(qp, qp.build(chord, field))
-            self.last_status = result.status
             if result.found and result.x is not None:
                 step = qp.step(result.x)
             else:
