@@ -62,7 +62,8 @@ def control_point_forces(
         M, C, _ = interior.shape
         radii = np.tile([c.radius_m for c in arm.control_points], M)
         d, n = field.clearance(interior.reshape(-1, 3), radii)
-        force = force + repulsive_force(d, n, params.k_r, params.d_r_m).reshape(M, C, 3)
+        ranges = field.ranges(params.d_r_m)
+        force = force + repulsive_force(d, n, params.k_r, ranges).reshape(M, C, 3)
     return np.asarray(force)
 
 

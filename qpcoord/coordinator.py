@@ -34,6 +34,14 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from qpcoord.arm_agent import (
+    ArmPart,
+    make_arm_part,
+    min_clearance,
+    static_field_3d,
+    with_robots,
+)
+from qpcoord.arm_chord import control_point_paths
 from qpcoord.chord import Chord, Modification
 from qpcoord.errors import RunTimeout
 from qpcoord.forces import ChordParams
@@ -41,8 +49,10 @@ from qpcoord.geometry import Array, closest_on_segments, wrap_angle
 from qpcoord.metrics import Geometry, evaluate
 from qpcoord.motion import BaseDrive, BaseState, drive_for
 from qpcoord.obstacles import ObstacleField
+from qpcoord.obstacles3d import ObstacleField3D
 from qpcoord.results import RunResult
-from qpcoord.robots.catalog import CATALOG, RobotModel
+from qpcoord.robots.catalog import RobotModel, get_model
+from qpcoord.robots.manipulator import manipulator_for
 from qpcoord.scenario.schema import Robot, Scenario
 from qpcoord.updates import ChordUpdate, make_update
 
@@ -59,7 +69,18 @@ class _Agent:
     goal: Array
     goal_heading_rad: float
     static_ranges_m: Array
+    arm: ArmPart | None = None
     tracking_err_max_m: float = 0.0
+
+    @property
+    def base_chord(self) -> Array:
+        """The chord's base positions (M+2, 2): what other robots see of it."""
+        return np.asarray(self.chord.poses[:, :2])
+
+    @property
+    def position(self) -> Array:
+        """The present pose in the chord's coordinates: base position, or configuration."""
+        return self.arm.state.q if self.arm is not None else self.state.position
 
 
 def _distance_to_polyline(point: Array, path: Array) -> float:
@@ -83,15 +104,25 @@ def _agents(scenario: Scenario, update: str) -> list[_Agent]:
     m = scenario.method
     agents = []
     for spec in scenario.robots:
-        model = CATALOG[spec.model]
+        model = get_model(spec.model)
         start = np.asarray(spec.start.base[:2], float)
         goal = np.asarray(spec.goal.base[:2], float)
+        arm = (
+            make_arm_part(spec, model, manipulator_for(model), scenario, update)
+            if model.arm_dof and spec.start.arm is not None
+            else None
+        )
         agents.append(
             _Agent(
                 spec=spec,
                 model=model,
                 drive=drive_for(model, m.goal_tolerance),
-                chord=Chord.straight(start, goal, m.way_poses, Modification(m.modification)),
+                chord=Chord.straight(
+                    start if arm is None else arm.state.q,
+                    goal if arm is None else arm.goal_q,
+                    m.way_poses,
+                    Modification(m.modification),
+                ),
                 state=BaseState(
                     float(start[0]), float(start[1]), float(wrap_angle(spec.start.base[2]))
                 ),
@@ -106,6 +137,7 @@ def _agents(scenario: Scenario, update: str) -> list[_Agent]:
                 goal=goal,
                 goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
                 static_ranges_m=_goal_ranges(scenario, goal, model.radius_m),
+                arm=arm,
             )
         )
     return agents
@@ -141,13 +173,82 @@ def robots_in_reach(
     return {int(owner[k]) for near in hits for k in near}
 
 
+def _arm_at_goal(a: _Agent, q: Array, tol_rad: float) -> bool:
+    return a.arm is None or bool(np.all(np.abs(q[3:] - a.arm.goal_q[3:]) <= tol_rad))
+
+
 def _settled(a: _Agent, tol_m: float, tol_rad: float, dt_s: float) -> bool:
     s = a.state
     return (
         float(np.linalg.norm(s.position - a.goal)) <= tol_m
         and abs(float(wrap_angle(s.theta_rad - a.goal_heading_rad))) <= tol_rad
         and abs(s.v_mps) <= a.model.a_max_mps2 * dt_s
+        and _arm_at_goal(a, a.position, tol_rad)
     )
+
+
+def _reach_points(a: _Agent) -> tuple[Array, float]:
+    """The planar points of a chord that other robots can repel, and their largest radius."""
+    if a.arm is None:
+        return a.base_chord, a.model.radius_m
+    points = control_point_paths(a.arm.arm, a.chord.poses)[:, :, :2].reshape(-1, 2)
+    return points, max(c.radius_m for c in a.arm.arm.control_points)
+
+
+def _arm_field(
+    a: ArmPart,
+    others: list[int],
+    agents: list[_Agent],
+    present: Array,
+    parked: Array,
+    static: ObstacleField3D,
+    d_r_m: float,
+) -> ObstacleField3D:
+    """The 3-D obstacles a manipulator's arm avoids: robots ``others``, static ones, walls."""
+    radii = np.array([agents[j].model.radius_m for j in others]).reshape(-1)
+    heights = np.array([agents[j].model.height_m for j in others]).reshape(-1)
+    robots = with_robots(ObstacleField3D(), present[others], radii, heights)
+    goal_gap = min_clearance(a.arm, a.goal_q, robots, base=True) if others else np.zeros(0)
+    ranges = np.where(parked[others], np.clip(goal_gap, 0.0, d_r_m), d_r_m)
+    return with_robots(static, present[others], radii, heights, ranges, a.static_ranges_m)
+
+
+def _arm_clearance(
+    agents: list[_Agent], poses: Array, joints: dict[str, Array], static: ObstacleField3D
+) -> Array:
+    """Sampled clearance of every manipulator's arm points from everything: (T, R), inf else."""
+    T, R = poses.shape[0], len(agents)
+    out = np.full((T, R), np.inf)
+    radii = np.array([a.model.radius_m for a in agents])
+    heights = np.array([a.model.height_m for a in agents])
+    for i, a in enumerate(agents):
+        if a.arm is None:
+            continue
+        others = np.array([j for j in range(R) if j != i], dtype=int)
+        for t in range(T):
+            q = np.concatenate([poses[t, i], joints[a.spec.name][t]])
+            field = with_robots(static, poses[t, others, :2], radii[others], heights[others])
+            d = min_clearance(a.arm.arm, q, field, base=False)
+            out[t, i] = d.min() if d.size else np.inf
+    return out
+
+
+def _move_arm(a: _Agent, path: Array, dt_s: float) -> None:
+    """One sampling time of a manipulator's motion; its base state follows its configuration."""
+    assert a.arm is not None
+    old = a.arm.state.q
+    a.arm.state = a.arm.drive.step(a.arm.state, path, dt_s)
+    q = a.arm.state.q
+    vel = (q[:2] - old[:2]) / dt_s
+    a.state = BaseState(
+        float(q[0]),
+        float(q[1]),
+        float(wrap_angle(q[2])),
+        (float(vel[0]), float(vel[1])),
+        float(np.linalg.norm(vel)),
+        float((q[2] - old[2]) / dt_s),
+    )
+    a.arm.ee_dev_max_m = max(a.arm.ee_dev_max_m, a.arm.ee_deviation(q))
 
 
 def solve(
@@ -165,19 +266,23 @@ def solve(
     wall_start = _time.perf_counter()
     m = scenario.method
     update = update or m.update
+    iterations = m.iterations_for(update)
     agents = _agents(scenario, update)
     R = len(agents)
     dt = scenario.time.dt
     n_steps = int(np.ceil(scenario.time.limit / dt - 1e-9))
     order = sorted(range(R), key=lambda i: agents[i].spec.priority)
     s_centres, s_radii, s_polygons, bounds = _static_field(scenario)
+    static_3d = static_field_3d(scenario)
     radii = np.array([a.model.radius_m for a in agents])
     priorities = np.array([a.spec.priority for a in agents])
+    arms = [a for a in agents if a.arm is not None]
 
     times = [0.0]
     poses = [np.array([[a.state.x_m, a.state.y_m, a.state.theta_rad] for a in agents])]
+    joints: dict[str, list[Array]] = {a.spec.name: [a.position[3:].copy()] for a in arms}
     snap_times: list[float] = [0.0]
-    snaps: list[Array] = [np.stack([a.chord.poses.copy() for a in agents])]
+    snaps: list[Array] = [np.stack([a.base_chord.copy() for a in agents])]
     cycle_ms: list[float] = []
     failures = 0
 
@@ -186,28 +291,39 @@ def solve(
             raise RunTimeout(f"timed out after {timeout_s:g} s at t = {times[-1]:.1f} s")
         present = np.array([a.state.position for a in agents])
         parked = np.array([_settled(a, m.goal_tolerance, m.heading_tolerance, dt) for a in agents])
-        before = [(a.chord.poses.copy(), a.chord.pursued) for a in agents]
+        before = [(a.base_chord.copy(), a.chord.pursued) for a in agents]
         cycle_start = _time.perf_counter()
         for a in agents:
             if a.chord.modification is Modification.FIRST:
-                a.chord.reanchor(a.state.position, max(m.reach, a.drive.pass_radius_m))
+                a.chord.reanchor(a.position, max(m.reach, a.drive.pass_radius_m))
+                if a.arm is not None and a.arm.line is not None:
+                    # Resampling in configuration space leaves the line to second order.
+                    for j in range(1, a.chord.poses.shape[0] - 1):
+                        a.chord.poses[j] = a.arm.line.project(a.arm.arm, a.chord.poses[j])
         if m.repulsion == "predicted":
-            points = np.concatenate([a.chord.poses for a in agents])
+            points = np.concatenate([a.base_chord for a in agents])
             owner = np.repeat(np.arange(R), [a.chord.poses.shape[0] for a in agents])
         else:
             points, owner = present, np.arange(R)
         tree = cKDTree(points)
         # How far a way pose can move in this sampling time's updates: exact for the QP (its
         # trust region); the force step alpha |ef + rf| stays below it but deep inside obstacles.
-        travel = m.iterations * m.trust_region * np.sqrt(2.0)
+        travel = iterations * m.trust_region * np.sqrt(2.0)
         for i in order:
             a = agents[i]
             if spatial_index:
-                reach = m.d_r + radii[i] + radii.max() + travel
-                near: Iterable[int] = robots_in_reach(a.chord.poses, reach, tree, owner)
+                reach_points, reach_radius = _reach_points(a)
+                reach = m.d_r + reach_radius + radii.max() + travel
+                near: Iterable[int] = robots_in_reach(reach_points, reach, tree, owner)
             else:
                 near = range(R)
             others = sorted(j for j in near if j != i and priorities[j] <= priorities[i])
+            if a.arm is not None:
+                field_3d = _arm_field(a.arm, others, agents, present, parked, static_3d, m.d_r)
+                failures += a.arm.updater.update(
+                    a.chord, field_3d, a.arm.params, iterations
+                ).failures
+                continue
             if m.repulsion == "predicted" and others:
                 per_pose = []
                 for j in others:
@@ -232,30 +348,36 @@ def solve(
                 bounds=bounds,
                 ranges_m=np.concatenate([robot_ranges, a.static_ranges_m]),
             )
-            failures += a.updater.update(a.chord, field, a.params, m.iterations).failures
+            failures += a.updater.update(a.chord, field, a.params, iterations).failures
         cycle_ms.append((_time.perf_counter() - cycle_start) * 1e3)
 
         for a in agents:
-            path = a.chord.path_from(a.state.position)
-            a.state = a.drive.step(a.state, path, a.goal_heading_rad, dt)
+            path = a.chord.path_from(a.position)
+            if a.arm is not None:
+                _move_arm(a, path, dt)
+            else:
+                a.state = a.drive.step(a.state, path, a.goal_heading_rad, dt)
             a.tracking_err_max_m = max(
-                a.tracking_err_max_m, _distance_to_polyline(a.state.position, path)
+                a.tracking_err_max_m, _distance_to_polyline(a.position[:2], path[:, :2])
             )
             if a.chord.modification is not Modification.FIRST:
-                a.chord.mark_passed(a.state.position, max(m.reach, a.drive.pass_radius_m))
+                a.chord.mark_passed(a.position, max(m.reach, a.drive.pass_radius_m))
 
         t = step * dt
         times.append(t)
         poses.append(np.array([[a.state.x_m, a.state.y_m, a.state.theta_rad] for a in agents]))
+        for a in arms:
+            joints[a.spec.name].append(a.position[3:].copy())
         done = all(_settled(a, m.goal_tolerance, m.heading_tolerance, dt) for a in agents)
         if step % m.snapshot_every == 0 or done:
             snap_times.append(t)
-            snaps.append(np.stack([a.chord.poses.copy() for a in agents]))
+            snaps.append(np.stack([a.base_chord.copy() for a in agents]))
         if done:
             break
 
     times_arr = np.asarray(times)
     poses_arr = np.stack(poses)
+    arm_joints = {name: np.stack(q) for name, q in joints.items()}
     geometry = Geometry(
         radii_m=radii,
         circles=tuple((s_centres[k], float(s_radii[k])) for k in range(s_radii.shape[0])),
@@ -272,7 +394,11 @@ def solve(
         geometry=geometry,
         goal_tolerance_m=m.goal_tolerance,
         tracking_err_max_m=np.array([a.tracking_err_max_m for a in agents]),
-        ee_line_dev_max_m=np.full(R, np.nan),
+        ee_line_dev_max_m=np.array(
+            [a.arm.ee_dev_max_m if a.arm is not None else np.nan for a in agents]
+        ),
+        arm_clearance_m=_arm_clearance(agents, poses_arr, arm_joints, static_3d) if arms else None,
+        arm_at_goal=np.array([_arm_at_goal(a, a.position, m.heading_tolerance) for a in agents]),
     )
     return RunResult(
         scenario=scenario,
@@ -281,6 +407,7 @@ def solve(
         poses=poses_arr,
         chord_times_s=np.asarray(snap_times),
         chords=np.stack(snaps),
+        arm_joints=arm_joints,
         cycle_ms=np.asarray(cycle_ms),
         solver_failures=failures,
         metrics=run_metrics,

@@ -149,7 +149,7 @@ def first_point_beyond(path: Array, centre: Array, radius: float) -> Array:
 
 
 def resample(path: Array, n: int) -> Array:
-    """``n`` points evenly spaced by arc length along a polyline (P, 2), ends included."""
+    """``n`` points evenly spaced by arc length along a polyline (P, D), ends included."""
     seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
     cum = np.concatenate(([0.0], np.cumsum(seg)))
     if cum[-1] <= EPS_LENGTH_M:
@@ -157,7 +157,7 @@ def resample(path: Array, n: int) -> Array:
     s = np.linspace(0.0, cum[-1], n)
     keep = np.concatenate(([True], seg > EPS_LENGTH_M))
     cum, pts = cum[keep], path[keep]
-    return np.stack([np.interp(s, cum, pts[:, 0]), np.interp(s, cum, pts[:, 1])], axis=1)
+    return np.stack([np.interp(s, cum, pts[:, k]) for k in range(pts.shape[1])], axis=1)
 
 
 def wrap_angle(a: Array | float) -> Array:

@@ -11,6 +11,8 @@ Definitions (DESIGN.md "Outputs"):
 * **path_ratio** = travelled length / straight start-goal length (NaN when start = goal).
 * **jerk** = ``int |d^3 p / dt^3|^2 dt`` by third finite differences of the sampled positions.
 * **time_to_goal**: the first sample time after which the robot stays within the goal tolerance.
+* **ee_line_dev_max** (a manipulator): the largest distance of the executed end effector from
+  its start-goal segment; its arm's clearance is sampled (3-D, see :mod:`qpcoord.arm_agent`).
 """
 
 from __future__ import annotations
@@ -136,8 +138,15 @@ def evaluate(
     goal_tolerance_m: float,
     tracking_err_max_m: Array,
     ee_line_dev_max_m: Array,
+    arm_clearance_m: Array | None = None,
+    arm_at_goal: Array | None = None,
 ) -> tuple[RunMetrics, list[RobotMetrics]]:
-    """All metrics of one run from its sampled trajectories (T, R, 2)."""
+    """All metrics of one run from its sampled trajectories (T, R, 2).
+
+    A manipulator adds ``arm_clearance_m`` (T, R): the clearance of its arm's control points
+    from everything, at the samples (``inf`` for a bare base), whose contact intervals count
+    as collisions; and ``arm_at_goal`` (R,): whether its arm ended at the goal joints.
+    """
     dt = float(times[1] - times[0]) if times.shape[0] > 1 else 1.0
     R = positions.shape[1]
     if times.shape[0] > 1:
@@ -149,6 +158,9 @@ def evaluate(
     else:
         collisions = 0
         per_robot_clear = np.full(R, np.inf)
+    if arm_clearance_m is not None:
+        collisions += count_events(arm_clearance_m)
+        per_robot_clear = np.minimum(per_robot_clear, arm_clearance_m.min(axis=0))
     lengths = np.sum(np.linalg.norm(np.diff(positions, axis=0), axis=-1), axis=0)
     straight = np.linalg.norm(goals - starts, axis=1)
     ratios = np.where(straight > 1e-9, lengths / np.where(straight > 1e-9, straight, 1.0), np.nan)
@@ -156,7 +168,9 @@ def evaluate(
     final_gap = np.linalg.norm(positions[-1] - goals, axis=1)
     robots: list[RobotMetrics] = []
     for i, name in enumerate(names):
-        reached = bool(final_gap[i] <= goal_tolerance_m)
+        reached = bool(final_gap[i] <= goal_tolerance_m) and (
+            arm_at_goal is None or bool(arm_at_goal[i])
+        )
         ttg = time_to_goal(
             times, np.linalg.norm(positions[:, i] - goals[i], axis=1), goal_tolerance_m
         )

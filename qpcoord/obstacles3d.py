@@ -53,6 +53,8 @@ class ObstacleField3D:
         centres: (K, 2) cylinder axes; ``radii_m`` (K,), ``heights_m`` (K,).
         polygons: static footprints with their heights, ``(vertices (V, 2), height_m)``.
         bounds: the world's walls (vertical planes, unbounded height), or ``None``.
+        ranges_m: repulsion range per obstacle, in :meth:`clearance`'s column order
+            (cylinders, polygons, the four walls); ``None`` means ``d_r`` for all.
     """
 
     centres: Array = field(default_factory=lambda: np.zeros((0, 2)))
@@ -60,6 +62,11 @@ class ObstacleField3D:
     heights_m: Array = field(default_factory=lambda: np.zeros(0))
     polygons: tuple[tuple[Array, float], ...] = ()
     bounds: Array | None = None
+    ranges_m: Array | None = None
+
+    def ranges(self, d_r_m: float) -> Array:
+        """The repulsion range of every obstacle (K,)."""
+        return np.full(self.count, d_r_m) if self.ranges_m is None else self.ranges_m
 
     @property
     def count(self) -> int:

@@ -14,7 +14,7 @@ import math
 import os
 import shutil
 import tempfile
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -49,6 +49,7 @@ class RunResult:
         chord_times_s: (S,) times of the chord snapshots.
         chords: (S, R, M+2, 2) chord snapshots.
         cycle_ms: (T-1,) compute time of the chord updates of each sampling time.
+        arm_joints: per manipulator (by robot name), its arm joints at every sample (T, n).
     """
 
     scenario: Scenario
@@ -62,6 +63,7 @@ class RunResult:
     metrics: RunMetrics
     robot_metrics: list[RobotMetrics]
     wall_s: float
+    arm_joints: dict[str, Array] = field(default_factory=dict)
 
     @property
     def robot_names(self) -> list[str]:
@@ -70,6 +72,10 @@ class RunResult:
     def trajectory(self, robot: str) -> Array:
         """(T, 3) poses of one robot."""
         return np.asarray(self.poses[:, self.robot_names.index(robot)])
+
+    def configurations(self, robot: str) -> Array:
+        """(T, 3 + n) base poses and arm joints of a manipulator."""
+        return np.hstack([self.trajectory(robot), self.arm_joints[robot]])
 
     def run_row(self) -> dict[str, Any]:
         cyc = self.cycle_ms if self.cycle_ms.size else np.array([np.nan])
@@ -117,6 +123,7 @@ class RunResult:
                 "chords": self.chords,
                 "cycle_ms": self.cycle_ms,
                 "robots": np.array(self.robot_names),
+                **{f"arm_joints_{name}": q for name, q in self.arm_joints.items()},
             }
             np.savez_compressed(tmp / "trajectory.npz", allow_pickle=False, **arrays)
             summary = {
@@ -129,6 +136,13 @@ class RunResult:
                 import matplotlib.pyplot as plt
 
                 plt.close(self.plot(tmp / "paths.png"))
+                if self.arm_joints:
+                    from qpcoord.plots_arm import plot_arm_views
+
+                    for robot in self.arm_joints:
+                        fig = plot_arm_views(self, robot)
+                        fig.savefig(tmp / f"arm_views_{robot}.png", dpi=110)
+                        plt.close(fig)
             if animate:
                 from qpcoord.plots import animate as make_gif
 

@@ -8,7 +8,7 @@ from qpcoord.chord import Chord
 from qpcoord.errors import UnsupportedError
 from qpcoord.forces import ChordParams, ForceUpdate, UpdateReport
 from qpcoord.obstacles import ObstacleField
-from qpcoord.scenario.schema import Method
+from qpcoord.scenario.schema import UPDATE_NAMES, Method
 
 
 class ChordUpdate(Protocol):
@@ -21,7 +21,7 @@ class ChordUpdate(Protocol):
     ) -> UpdateReport: ...
 
 
-UPDATES = ("force", "qp")
+UPDATES = UPDATE_NAMES
 
 
 def make_update(name: str, method: Method) -> ChordUpdate:

@@ -85,10 +85,9 @@ class ArmQpUpdate:
             points = self.arm.positions(q)
             radii = np.array([c.radius_m for c in self.arm.control_points])
             d, n = field.clearance(points, radii)
-            i, k = np.nonzero(d < params.d_r_m)
-            self.repulsion.set_pairs(
-                [self.cp_names[c] for c in i], n[i, k], d[i, k], np.full(i.size, params.d_r_m)
-            )
+            ranges = field.ranges(params.d_r_m)
+            i, k = np.nonzero(d < ranges[None, :])
+            self.repulsion.set_pairs([self.cp_names[c] for c in i], n[i, k], d[i, k], ranges[k])
             if i.size:
                 tasks.append(self.repulsion)
         constraints = [self.line] if self.line is not None else None
@@ -96,6 +95,8 @@ class ArmQpUpdate:
         with warnings.catch_warnings():
             # mink hands qpsolvers dense matrices; the conversion warning is about speed only.
             warnings.simplefilter("ignore", SparseConversionWarning)
+            # OSQP's notice that it will raise on failure one day: we check the result.
+            warnings.filterwarnings("ignore", "The default value of raise_error", Warning)
             velocity = mink.solve_ik(
                 self.configuration, tasks, dt=1.0, solver=self.solver, damping=self.mu,
                 limits=self.limits, constraints=constraints, **tolerance,

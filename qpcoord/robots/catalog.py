@@ -5,7 +5,8 @@ sheets as archived for these 2000s-era robots):
 
 * **bullwinkle** -- CMU's mobile manipulator (paper Fig. 1): a skid-steered base carrying a
   five-joint arm. Base footprint radius 0.45 m and ~0.5 m/s top speed as in DESIGN.md; track
-  width 0.50 m, wheel-speed bound 0.6 m/s. Height of the base body 0.55 m; the arm reaches ~1 m.
+  width 0.50 m, wheel-speed bound 0.6 m/s. Height of the base body 0.55 m; the arm reaches
+  ~1 m, its joints up to 1 rad/s (a conservative bound for a light arm moving near people).
 * **xavier** -- CMU's Xavier on an RWI B24 synchro-drive base: 24 in (0.61 m) diameter, ~0.9 m
   tall, ~0.6 m/s. Synchro-drive steers all wheels together, so the base moves in any direction:
   holonomic for planning.
@@ -19,8 +20,13 @@ Turn-rate and acceleration limits are conservative values for indoor operation a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
+from functools import cache
+from pathlib import Path
+
+#: Bullwinkle's MJCF model: base joints and arm, control points as ``cp_*`` sites.
+BULLWINKLE_MJCF = Path(__file__).with_name("bullwinkle.xml")
 
 
 class Drive(str, Enum):
@@ -51,6 +57,8 @@ class RobotModel:
         track_m: distance B between left and right wheels (skid-steer and differential).
         wheel_speed_max_mps: skid-steer wheel-speed bound, ``|v +- omega B/2| <= v_w``.
         arm_dof: number of arm joints (0 for a bare base).
+        arm_speed_max_radps: bound on every arm joint's speed.
+        mjcf: the MJCF model of a manipulator (kinematics and control points), else ``None``.
     """
 
     name: str
@@ -64,6 +72,8 @@ class RobotModel:
     track_m: float = 0.0
     wheel_speed_max_mps: float = float("inf")
     arm_dof: int = 0
+    arm_speed_max_radps: float = 0.0
+    mjcf: Path | None = None
 
 
 CATALOG: dict[str, RobotModel] = {
@@ -79,6 +89,8 @@ CATALOG: dict[str, RobotModel] = {
         track_m=0.50,
         wheel_speed_max_mps=0.6,
         arm_dof=5,
+        arm_speed_max_radps=1.0,
+        mjcf=BULLWINKLE_MJCF,
     ),
     "xavier": RobotModel(
         name="xavier",
@@ -115,10 +127,45 @@ CATALOG: dict[str, RobotModel] = {
 }
 
 
+MJCF_SUFFIX = ".xml"
+
+
 def get_model(name: str) -> RobotModel:
-    """Look a model up by catalog name; raises ``KeyError`` naming the known ones."""
+    """A catalog model by name, or a user's manipulator by the path of its MJCF file.
+
+    A user MJCF follows ``bullwinkle.xml``'s conventions (base slide x, slide y, hinge yaw in
+    nested bodies, then the arm joints; control points as sites ``cp_*`` sized by their radius,
+    ``cp_base`` the base and ``cp_ee`` the end effector). Its footprint radius is ``cp_base``'s;
+    its base limits and height are Bullwinkle's. Raises ``KeyError`` for an unknown name.
+    """
+    if name.endswith(MJCF_SUFFIX):
+        return _mjcf_model(Path(name).resolve())
     try:
         return CATALOG[name]
     except KeyError:
         known = ", ".join(sorted(CATALOG))
-        raise KeyError(f"unknown model {name!r} (known: {known})") from None
+        raise KeyError(
+            f"unknown model {name!r} (known: {known}, or the path of an MJCF file)"
+        ) from None
+
+
+@cache
+def _mjcf_model(path: Path) -> RobotModel:
+    from qpcoord.robots.manipulator import load_manipulator
+
+    if not path.is_file():
+        raise KeyError(f"no MJCF file {str(path)!r}")
+    try:
+        arm = load_manipulator(path)
+    except (ValueError, RuntimeError) as err:
+        raise KeyError(f"{path.name}: {str(err).splitlines()[0]}") from None
+    radius = {c.name: c.radius_m for c in arm.control_points}.get("cp_base")
+    if radius is None:
+        raise KeyError(f"{path.name}: no site named 'cp_base'")
+    return replace(
+        CATALOG["bullwinkle"],
+        name=path.stem,
+        radius_m=radius,
+        arm_dof=arm.arm_dof,
+        mjcf=path,
+    )

@@ -20,8 +20,8 @@ import numpy as np
 import pinocchio as pin
 
 from qpcoord.geometry import Array
+from qpcoord.robots.catalog import BULLWINKLE_MJCF, RobotModel
 
-BULLWINKLE_MJCF = Path(__file__).with_name("bullwinkle.xml")
 CONTROL_POINT_PREFIX = "cp_"
 END_EFFECTOR = "cp_ee"
 BASE_DOF = 3
@@ -53,6 +53,11 @@ class Manipulator:
         self._frames = [self.model.getFrameId(c.name) for c in self.control_points]
         if self.model.nq != self.model.nv:
             raise ValueError(f"{self.path}: every joint must be a 1-DoF slide or hinge")
+
+    @property
+    def joint_names(self) -> list[str]:
+        """The joints in configuration order (the universe joint left out)."""
+        return list(self.model.names)[1:]
 
     @property
     def dof(self) -> int:
@@ -90,6 +95,18 @@ class Manipulator:
 
 
 @cache
+def load_manipulator(path: Path) -> Manipulator:
+    """A manipulator model, loaded once per file."""
+    return Manipulator(path)
+
+
+def manipulator_for(model: RobotModel) -> Manipulator:
+    """The kinematics of a catalog manipulator."""
+    if model.mjcf is None:
+        raise ValueError(f"model {model.name} has no arm")
+    return load_manipulator(model.mjcf)
+
+
 def bullwinkle() -> Manipulator:
-    """The catalog's Bullwinkle, loaded once."""
-    return Manipulator(BULLWINKLE_MJCF)
+    """The catalog's Bullwinkle."""
+    return load_manipulator(BULLWINKLE_MJCF)

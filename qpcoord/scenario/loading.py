@@ -15,7 +15,7 @@ from pydantic import ValidationError
 
 from qpcoord.errors import ScenarioError
 from qpcoord.geometry import polygon_area, polygon_distance
-from qpcoord.robots.catalog import CATALOG
+from qpcoord.robots.catalog import MJCF_SUFFIX, get_model
 from qpcoord.scenario.schema import Pose, Robot, Scenario
 
 
@@ -85,11 +85,23 @@ def load_scenario(path: str | Path) -> Scenario:
         where = f"line {mark.line + 1}" if mark is not None else "YAML"
         problem = getattr(err, "problem", None) or str(err).splitlines()[0]
         raise ScenarioError(source, where, f"invalid YAML: {problem}") from None
-    return parse_scenario(data, source)
+    return parse_scenario(_resolve_model_paths(data, Path(path).parent), source)
+
+
+def _resolve_model_paths(data: Any, folder: Path) -> Any:
+    """Relative MJCF model paths are relative to the scenario file's folder."""
+    robots = data.get("robots") if isinstance(data, dict) else None
+    if not isinstance(robots, list):
+        return data
+    for robot in robots:
+        model = robot.get("model") if isinstance(robot, dict) else None
+        if isinstance(model, str) and model.endswith(MJCF_SUFFIX):
+            robot["model"] = str(folder / model)
+    return data
 
 
 def _check_pose(source: str, where: str, robot: Robot, pose: Pose) -> None:
-    model = CATALOG[robot.model]
+    model = get_model(robot.model)
     if pose.arm is not None and len(pose.arm) != model.arm_dof:
         reason = (
             f"model {robot.model} has no arm"
@@ -97,6 +109,31 @@ def _check_pose(source: str, where: str, robot: Robot, pose: Pose) -> None:
             else f"model {robot.model} has {model.arm_dof} arm joints, got {len(pose.arm)}"
         )
         raise ScenarioError(source, f"{where}.arm", reason)
+    if pose.arm is not None:
+        from qpcoord.robots.manipulator import BASE_DOF, manipulator_for
+
+        arm = manipulator_for(model)
+        names = arm.joint_names[BASE_DOF:]
+        lower, upper = arm.lower[BASE_DOF:], arm.upper[BASE_DOF:]
+        for k, value in enumerate(pose.arm):
+            if not lower[k] <= value <= upper[k]:
+                raise ScenarioError(
+                    source,
+                    f"{where}.arm[{k}]",
+                    f"joint {names[k]} at {value} rad is outside its limits "
+                    f"[{lower[k]}, {upper[k]}]",
+                )
+
+
+def _control_points(model_name: str) -> set[str]:
+    """The control-point names the ``elastic`` map may use for a model."""
+    model = get_model(model_name)
+    if not model.arm_dof:
+        return {"base"}
+    from qpcoord.robots.manipulator import CONTROL_POINT_PREFIX, manipulator_for
+
+    arm = manipulator_for(model)
+    return {c.name.removeprefix(CONTROL_POINT_PREFIX) for c in arm.control_points}
 
 
 def check_scenario(scenario: Scenario, source: str) -> None:
@@ -120,19 +157,27 @@ def check_scenario(scenario: Scenario, source: str) -> None:
         if robot.name in names:
             raise ScenarioError(source, f"{at}.name", f"duplicate robot name {robot.name!r}")
         names.add(robot.name)
-        if robot.model not in CATALOG:
-            known = ", ".join(sorted(CATALOG))
-            raise ScenarioError(
-                source, f"{at}.model", f"unknown model {robot.model!r} (known: {known})"
-            )
-        model = CATALOG[robot.model]
+        try:
+            model = get_model(robot.model)
+        except KeyError as err:
+            raise ScenarioError(source, f"{at}.model", str(err.args[0])) from None
         _check_pose(source, f"{at}.start", robot, robot.start)
         _check_pose(source, f"{at}.goal", robot, robot.goal)
-        allowed = {"base"} | ({"ee"} if model.arm_dof else set())
+        if (robot.start.arm is None) != (robot.goal.arm is None):
+            given, missing = ("start", "goal") if robot.goal.arm is None else ("goal", "start")
+            raise ScenarioError(
+                source,
+                f"{at}.{missing}.arm",
+                f"{given} gives arm joints, so {missing} must too (or neither: a base only)",
+            )
+        allowed = _control_points(robot.model)
         for key in robot.elastic:
             if key not in allowed:
                 raise ScenarioError(
-                    source, f"{at}.elastic.{key}", f"no control point {key!r} on {robot.model}"
+                    source,
+                    f"{at}.elastic.{key}",
+                    f"no control point {key!r} on {robot.model} "
+                    f"(known: {', '.join(sorted(allowed))})",
                 )
         if robot.task.ee_line and not model.arm_dof:
             raise ScenarioError(
@@ -177,8 +222,8 @@ def _check_no_overlap(source: str, scenario: Scenario, which: str) -> None:
             pb = np.asarray(getattr(b, which).base[:2])
             gap = (
                 float(np.linalg.norm(pa - pb))
-                - CATALOG[a.model].radius_m
-                - CATALOG[b.model].radius_m
+                - get_model(a.model).radius_m
+                - get_model(b.model).radius_m
             )
             if gap < 0.0:
                 raise ScenarioError(

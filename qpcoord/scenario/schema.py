@@ -17,6 +17,9 @@ ROBOT_NAME_PATTERN = r"^[A-Za-z0-9_-]+$"
 Vec2 = Annotated[list[float], Field(min_length=2, max_length=2)]
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 Positive = Annotated[float, Field(gt=0.0)]
+DEFAULT_ITERATIONS = 3
+UpdateName = Literal["force", "qp"]
+UPDATE_NAMES: tuple[UpdateName, ...] = ("force", "qp")
 NonNegative = Annotated[float, Field(ge=0.0)]
 
 
@@ -47,6 +50,9 @@ class Obstacle(Model):
 
     circle: Circle | None = None
     polygon: Annotated[list[Vec2], Field(min_length=3)] | None = None
+    height: Positive = Field(
+        2.0, description="height (m) the footprint is extruded to, for a manipulator's arm"
+    )
 
     @model_validator(mode="after")
     def _exactly_one_shape(self) -> Obstacle:
@@ -74,7 +80,11 @@ class Method(Model):
 
     update: Literal["force", "qp"] = Field("force", description="chord update: paper forces or QP")
     way_poses: int = Field(20, ge=1, description="M, interior way poses per chord")
-    iterations: int = Field(3, ge=1, description="chord updates per sampling time")
+    iterations: dict[UpdateName, Annotated[int, Field(ge=1)]] = Field(
+        default_factory=lambda: dict.fromkeys(UPDATE_NAMES, DEFAULT_ITERATIONS),
+        description="chord updates per sampling time: one number for both updates, or one "
+        "per update ({force: 100, qp: 1}; an update not named gets 3)",
+    )
     modification: Literal["basic", "first", "second"] = Field(
         "first", description="way-pose bookkeeping of paper Sect. 3"
     )
@@ -110,6 +120,17 @@ class Method(Model):
         pattern=r"^(osqp|qpsolvers:[a-z_]+)$",
         description="'osqp' (persistent OSQP) or 'qpsolvers:<solver>' through qpsolvers",
     )
+
+    @field_validator("iterations", mode="before")
+    @classmethod
+    def _one_number_for_both(cls, value: Any) -> Any:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return dict.fromkeys(UPDATE_NAMES, value)
+        return value
+
+    def iterations_for(self, update: str) -> int:
+        """Chord updates per sampling time for the ``force`` or ``qp`` update."""
+        return self.iterations.get(update, DEFAULT_ITERATIONS)  # type: ignore[call-overload]
 
 
 class Pose(Model):
