@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -78,3 +80,30 @@ def test_evaluate_path_ratio_and_success() -> None:
     assert robots[0].path_ratio == pytest.approx(1.0)
     assert not robots[1].reached and not run.success
     assert run.collisions == 0 and np.isnan(run.makespan_s)
+
+
+def test_an_arm_in_contact_is_a_collision_and_its_clearance_counts() -> None:
+    t = np.linspace(0.0, 2.0, 21)
+    a = np.stack([-1.0 + t, np.zeros_like(t)], axis=1)
+    b = np.stack([np.full_like(t, 5.0), np.full_like(t, 5.0)], axis=1)
+    arm = np.full((21, 2), np.inf)
+    arm[:, 0] = 0.4
+    arm[5:8, 0] = -0.02  # one contact interval of robot a's arm
+    arm[12:14, 0] = -0.01  # and a second one
+    kwargs: dict[str, Any] = dict(
+        names=["a", "b"],
+        times=t,
+        positions=np.stack([a, b], axis=1),
+        starts=np.array([[-1.0, 0.0], [5.0, 5.0]]),
+        goals=np.array([[1.0, 0.0], [5.0, 5.0]]),
+        geometry=OPEN,
+        goal_tolerance_m=0.05,
+        tracking_err_max_m=np.zeros(2),
+        ee_line_dev_max_m=np.array([0.01, np.nan]),
+    )
+    run, robots = evaluate(**kwargs, arm_clearance_m=arm)
+    assert run.collisions == 2 and not run.success
+    assert robots[0].min_clearance_m == pytest.approx(-0.02)
+    assert run.ee_line_dev_max_m == pytest.approx(0.01)
+    _, robots = evaluate(**kwargs, arm_at_goal=np.array([False, True]))
+    assert not robots[0].reached and robots[1].reached

@@ -43,6 +43,30 @@ def _with(path: tuple[Any, ...], value: Any) -> dict[str, Any]:
     return data
 
 
+ARM = [0.0, 0.9, -1.2, 0.3, 0.0]
+
+
+def _manipulator(
+    start_arm: list[float] | None = ARM,
+    goal_arm: list[float] | None = ARM,
+    elastic: dict[str, float] | None = None,
+) -> dict[str, Any]:
+    data = _with(("method", "application"), "unified")
+    robot: dict[str, Any] = {
+        "name": "arm",
+        "model": "bullwinkle",
+        "priority": 3,
+        "start": {"base": [-3.0, 3.0, 0.0], "arm": start_arm},
+        "goal": {"base": [3.0, 3.0, 0.0], "arm": goal_arm},
+        "elastic": elastic or {"base": 1.0, "ee": 10.0},
+    }
+    for pose in ("start", "goal"):
+        if robot[pose]["arm"] is None:
+            del robot[pose]["arm"]
+    data["robots"].append(robot)
+    return data
+
+
 REJECTED = {
     "unknown key": (_with(("method", "colour"), "red"), "method.colour", "unknown key"),
     "unknown nested key": (_with(("robots", 0, "speed"), 1.0), "robots[0].speed", "unknown key"),
@@ -118,6 +142,32 @@ REJECTED = {
         "robots[1].start.arm",
         "has no arm",
     ),
+    "iterations per update": (
+        _with(("method", "iterations"), {"force": 10, "qp": 0}),
+        "method.iterations.qp",
+        "greater than or equal to 1",
+    ),
+    "iterations of no update": (
+        _with(("method", "iterations"), {"gradient": 10}),
+        "method.iterations.gradient",
+        "'force' or 'qp'",
+    ),
+    "arm joint beyond its limit": (
+        _manipulator(start_arm=[0.0, 2.5, -1.2, 0.3, 0.0]),
+        "robots[2].start.arm[1]",
+        "joint arm_2 at 2.5 rad is outside its limits",
+    ),
+    "arm at start only": (
+        _manipulator(goal_arm=None),
+        "robots[2].goal.arm",
+        "start gives arm joints, so goal must too",
+    ),
+    "unknown control point": (
+        _manipulator(elastic={"base": 1.0, "gripper": 5.0}),
+        "robots[2].elastic.gripper",
+        "known: base, ee, elbow, forearm, upper_arm",
+    ),
+    "missing MJCF": (_with(("robots", 1, "model"), "no_such_robot.xml"), "robots[1].model", "MJCF"),
     "bad name": (_with(("name",), "Fig 6!"), "name", "pattern"),
     "no robots": (_with(("robots",), []), "robots", "at least 1"),
 }
@@ -193,3 +243,27 @@ def test_console_script_exit_code_and_single_line(tmp_path: Path) -> None:
     )
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+
+
+def test_iterations_may_be_one_number_or_one_per_update() -> None:
+    from qpcoord.scenario import parse_scenario
+
+    both = parse_scenario(_with(("method", "iterations"), 7))
+    assert (both.method.iterations_for("force"), both.method.iterations_for("qp")) == (7, 7)
+    split = parse_scenario(_with(("method", "iterations"), {"force": 100}))
+    assert (split.method.iterations_for("force"), split.method.iterations_for("qp")) == (100, 3)
+
+
+def test_a_user_mjcf_model_is_found_beside_the_scenario(tmp_path: Path) -> None:
+    import shutil
+
+    from qpcoord.robots.catalog import BULLWINKLE_MJCF, get_model
+
+    (tmp_path / "robots").mkdir()
+    shutil.copy(BULLWINKLE_MJCF, tmp_path / "robots" / "my_arm.xml")
+    data = _manipulator()
+    data["robots"][2]["model"] = "robots/my_arm.xml"
+    scenario = load_scenario(_write(tmp_path, data))
+    model = get_model(scenario.robots[2].model)
+    assert model.arm_dof == 5 and model.radius_m == pytest.approx(0.45)
+    assert Path(scenario.robots[2].model).is_absolute()
