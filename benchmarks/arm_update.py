@@ -6,12 +6,15 @@ setting of paper Fig. 10). Measured, as medians over repeats in one process:
 * ``force``: one Jᵀf iteration over the chord (Pinocchio kinematics), divided by M;
 * ``mink+OSQP`` and ``mink+DAQP``: one way pose's mink QP (position tasks toward the Eq. 2
   targets, repulsion task, the end-effector line as a constraint, configuration and velocity
-  limits), solved through qpsolvers, then projected back onto the line.
+  limits), solved by the persistent OSQP (the default: set up once, then updated) or through
+  qpsolvers (a fresh solver per QP), then projected back onto the line.
 
 Then the mechanism of Fig. 10 on the same chord: the end effector's largest distance from its
 start-goal line and the base's largest lateral detour after relaxing the chord with the QP
 (30 iterations), with the force method at k_c,ee = 500 k_c (2000 iterations, alpha = 0.001, the
-gain that keeps it stable) and with equal k_c (2000 iterations, alpha = 0.1).
+gain that keeps it stable) and with equal k_c (2000 iterations, alpha = 0.1); and the closed
+loop: the whole ``fig10_task_consistent`` run with k_c,ee = 500 and with equal k_c, both
+updates (end-effector deviation of the executed motion, base offset from its straight line).
 
 Run: ``pip install -e '.[bench]' && python benchmarks/arm_update.py``.
 """
@@ -21,14 +24,19 @@ from __future__ import annotations
 import statistics
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 
+from qpcoord import load_scenario, solve
 from qpcoord.arm_chord import ArmChordParams, ArmForceUpdate, control_point_paths
 from qpcoord.chord import Chord, Modification
 from qpcoord.obstacles3d import ObstacleField3D
+from qpcoord.plots_arm import base_offset_m
 from qpcoord.qp.arm_update import ArmQpUpdate
 from qpcoord.robots.manipulator import bullwinkle
+
+FIG10 = Path(__file__).resolve().parents[1] / "problems" / "paper" / "fig10_task_consistent.yaml"
 
 M = 20
 REPEATS = 5
@@ -62,10 +70,15 @@ def main() -> None:
     print("|---|---|---|---|")
     force_ms, _ = per_way_pose_ms(ArmForceUpdate(arm), ArmChordParams(k_c, 4.0, 0.8, 0.001), 50)
     print(f"| force (Jᵀf) | {force_ms:.3f} | 1.0 | 0 |")
-    for solver in ("osqp", "daqp"):
+    labels = {
+        "osqp": "mink+OSQP, persistent (default)",
+        "qpsolvers:osqp": "mink+OSQP through qpsolvers",
+        "qpsolvers:daqp": "mink+DAQP through qpsolvers",
+    }
+    for solver, label in labels.items():
         update = ArmQpUpdate(arm, ee_line=line, solver=solver)
         ms, failures = per_way_pose_ms(update, ArmChordParams(k_c, 4.0, 0.8, 0.2), 5)
-        print(f"| mink+{solver.upper()} | {ms:.3f} | {ms / force_ms:.1f} | {failures} |")
+        print(f"| {label} | {ms:.3f} | {ms / force_ms:.1f} | {failures} |")
     print("\n| update | EE distance from its line m | base lateral detour m |")
     print("|---|---|---|")
     equal = np.ones(len(arm.control_points))
@@ -87,6 +100,34 @@ def main() -> None:
         r = paths - line[0]
         deviation = np.linalg.norm(r - np.outer(r @ u, u), axis=1).max()
         print(f"| {label} | {deviation:.2e} | {np.abs(chord.poses[:, 1]).max():.3f} |")
+    closed_loop()
+
+
+def closed_loop() -> None:
+    """The whole Fig. 10 run, as the batch solves it, and with equal k_c."""
+    scenario = load_scenario(FIG10)
+    equal = scenario.model_copy(
+        update={
+            "robots": [
+                r.model_copy(update={"elastic": {"base": 1.0, "ee": 1.0}})
+                if r.name == "bullwinkle"
+                else r
+                for r in scenario.robots
+            ]
+        }
+    )
+    print(f"\n## Closed loop: {FIG10.name}\n")
+    print("| k_c,ee | update | success | collisions | EE deviation m | base offset m | ms/step |")
+    print("|---|---|---|---|---|---|---|")
+    for label, sc in (("500", scenario), ("equal", equal)):
+        for update in ("force", "qp"):
+            result = solve(sc, update)
+            m = result.metrics
+            print(
+                f"| {label} | {update} | {m.success} | {m.collisions} | "
+                f"{m.ee_line_dev_max_m:.2e} | {base_offset_m(result, 'bullwinkle'):.2f} | "
+                f"{statistics.median(result.cycle_ms):.1f} |"
+            )
 
 
 if __name__ == "__main__":

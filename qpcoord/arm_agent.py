@@ -151,13 +151,12 @@ def make_arm_part(
     if update == "force":
         updater = ArmForceUpdate(arm)
     else:
-        solver = m.qp_solver.removeprefix("qpsolvers:")
         updater = ArmQpUpdate(
             arm,
             mu=m.mu,
             trust_region=m.trust_region,
             ee_line=segment if spec.task.ee_line else None,
-            solver=solver,
+            solver=m.qp_solver,
         )
         line = updater.line
     project = (lambda q: line.project(arm, q)) if line is not None else None

@@ -178,9 +178,11 @@ def format_cell(value: Any) -> str:
             return ""
         if math.isinf(value):
             return "inf" if value > 0 else "-inf"
-        return (
-            f"{value:.4g}" if abs(value) >= 1e4 else f"{value:.4f}".rstrip("0").rstrip(".") or "0"
-        )
+        if abs(value) >= 1e4:
+            return f"{value:.4g}"
+        if 0.0 < abs(value) < 1e-3:
+            return f"{value:.2e}"
+        return f"{value:.4f}".rstrip("0").rstrip(".") or "0"
     return str(value)
 
 

@@ -109,3 +109,17 @@ def test_qp_leaves_a_force_equilibrium_where_it_is() -> None:
     before = chord.poses.copy()
     ArmQpUpdate(arm).update(chord, ObstacleField3D(), p, 3)
     np.testing.assert_allclose(chord.poses, before, atol=1e-6)
+
+
+def test_persistent_osqp_agrees_with_a_fresh_solver_per_qp() -> None:
+    arm = bullwinkle()
+    ee = arm.index("cp_ee")
+    line = (arm.positions(START)[ee], arm.positions(GOAL)[ee])
+    chords = {
+        solver: relaxed(ArmQpUpdate(arm, ee_line=line, solver=solver), params(500.0, 0.2), 1)
+        for solver in ("osqp", "qpsolvers:osqp")
+    }
+    # Both stop at OSQP's tolerance on an ill-conditioned QP (k_c,ee = 500): about 2e-3 from the
+    # exact solution, against steps of 0.1 and more.
+    np.testing.assert_allclose(chords["osqp"].poses, chords["qpsolvers:osqp"].poses, atol=3e-3)
+    assert np.abs(chords["osqp"].poses[:, 1]).max() > 0.05

@@ -5,7 +5,9 @@ Per way pose ``j``: a position-only ``FrameTask`` per control point toward its E
 costs), the :class:`~qpcoord.qp.mink_tasks.RepulsionTask` for the active pairs, damping ``mu``,
 ``ConfigurationLimit`` and ``VelocityLimit`` (the step per iteration bounded by the trust
 region), and -- when the scenario asks -- the end-effector line as a constraint. Solved with
-OSQP through ``mink.solve_ik``. Without active pairs, the linear term is ``-sum_i J_i^T ef_i``,
+one persistent OSQP instance
+(:class:`PersistentOsqp`: mink builds the QP, OSQP only updates its values), or any solver of
+qpsolvers through ``mink.solve_ik``. Without active pairs, the linear term is ``-sum_i J_i^T ef_i``,
 so the fixed points are the force method's. After each iteration every way pose is projected
 back onto the end-effector line (:meth:`EndEffectorLineTask.project`), which removes the
 second-order drift of the linearised constraint. A QP that fails keeps its way pose and is
@@ -20,6 +22,9 @@ from typing import Any
 import mink
 import mujoco
 import numpy as np
+import osqp
+import qpsolvers
+import scipy.sparse as sp
 from qpsolvers.warnings import SparseConversionWarning
 
 from qpcoord.arm_chord import ArmChordParams, control_point_paths
@@ -33,6 +38,54 @@ from qpcoord.robots.manipulator import END_EFFECTOR, Manipulator
 #: OSQP on the arm QPs: ill-conditioned (end-effector weights of hundreds) and small, so a
 #: moderate tolerance with room to iterate; tighter ones make its infeasibility test misfire.
 ARM_OSQP_SETTINGS: dict[str, Any] = {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 20000}
+
+
+def _csc_full(matrix: Array, pattern: Array) -> sp.csc_matrix:
+    """``matrix`` as CSC keeping every entry of ``pattern``, zeros included."""
+    cols, rows = np.nonzero(pattern.T)
+    return sp.csc_matrix((matrix[rows, cols], (rows, cols)), shape=matrix.shape)
+
+
+class PersistentOsqp:
+    """mink's IK problems solved by one OSQP instance, set up once and then updated.
+
+    mink builds ``min ½ dqᵀ H dq + cᵀ dq`` s.t. ``G dq <= h``, ``A dq = b`` with the same shapes
+    every time for one robot and task set; OSQP gets ``l <= [G; A] dq <= u`` with a dense
+    pattern, so a new QP only replaces values (no setup, no factorisation of a new pattern).
+    """
+
+    def __init__(self) -> None:
+        self._solver: osqp.OSQP | None = None
+        self._shape: tuple[int, int] | None = None
+
+    def solve(self, problem: qpsolvers.Problem) -> Array | None:
+        H = np.asarray(problem.P, dtype=float)
+        n = H.shape[0]
+        blocks = [
+            np.asarray(m, float).reshape(-1, n) for m in (problem.G, problem.A) if m is not None
+        ]
+        C = np.vstack(blocks) if blocks else np.zeros((0, n))
+        h = np.asarray(problem.h, float).ravel() if problem.G is not None else np.zeros(0)
+        b = np.asarray(problem.b, float).ravel() if problem.A is not None else np.zeros(0)
+        lower = np.concatenate([np.full(h.shape, -np.inf), b])
+        upper = np.concatenate([h, b])
+        q = np.asarray(problem.q, float).ravel()
+        upper_tri = np.triu(np.ones((n, n), bool))
+        if self._solver is None or self._shape != C.shape:
+            self._solver = osqp.OSQP()
+            self._solver.setup(
+                P=_csc_full(H, upper_tri), q=q, A=_csc_full(C, np.ones(C.shape, bool)),
+                l=lower, u=upper, verbose=False, polishing=False, **ARM_OSQP_SETTINGS,
+            )  # fmt: skip
+            self._shape = C.shape
+        else:
+            cols, rows = np.nonzero(upper_tri.T)
+            self._solver.update(q=q, l=lower, u=upper, Px=H[rows, cols], Ax=C.T.ravel())
+            self._solver.warm_start(x=np.zeros(n))
+        result = self._solver.solve(raise_error=False)
+        if result.info.status_val != osqp.SolverStatus.OSQP_SOLVED:
+            return None
+        return np.asarray(result.x)
 
 
 class ArmQpUpdate:
@@ -52,7 +105,10 @@ class ArmQpUpdate:
         self.arm = arm
         self.mj = mujoco.MjModel.from_xml_path(str(arm.path))
         self.configuration = mink.Configuration(self.mj)
-        self.mu, self.solver = mu, solver
+        self.mu = mu
+        # "osqp": one persistent OSQP; "qpsolvers:<name>": mink.solve_ik through qpsolvers.
+        self.persistent = PersistentOsqp() if solver == "osqp" else None
+        self.solver = solver.removeprefix("qpsolvers:")
         names = [self.mj.joint(i).name for i in range(self.mj.njnt)]
         self.limits = [
             mink.ConfigurationLimit(self.mj),
@@ -91,6 +147,15 @@ class ArmQpUpdate:
             if i.size:
                 tasks.append(self.repulsion)
         constraints = [self.line] if self.line is not None else None
+        if self.persistent is not None:
+            problem = mink.build_ik(
+                self.configuration, tasks, dt=1.0, damping=self.mu, limits=self.limits,
+                constraints=constraints,
+            )  # fmt: skip
+            step = self.persistent.solve(problem)
+            if step is None:
+                raise mink.NoSolutionFound("osqp")
+            return step
         tolerance: dict[str, Any] = ARM_OSQP_SETTINGS if self.solver == "osqp" else {}
         with warnings.catch_warnings():
             # mink hands qpsolvers dense matrices; the conversion warning is about speed only.
