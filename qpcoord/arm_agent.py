@@ -1,4 +1,9 @@
-"""A mobile manipulator in a run (unified application): its chord, update, field and metrics.
+"""A mobile manipulator in a run: its chord, update, field and metrics.
+
+``unified`` (paper Sect. 4): one chord over the whole configuration. ``parts``: the base is
+planned as any base (its planar chord, then the base planner), and the arm has its own chord in
+joint space whose base coordinates are, at every sampling time, the *executed* base pose (frozen
+in the update), so the arm avoids obstacles around where the base really is.
 
 The chord's way poses are whole configurations ``q = (x, y, yaw, q_arm)``; the update is the
 paper's ``J^T f`` (:class:`~qpcoord.arm_chord.ArmForceUpdate`) or the mink QP
@@ -24,6 +29,8 @@ import numpy as np
 
 from qpcoord.arm_chord import ArmChordParams, ArmForceUpdate
 from qpcoord.arm_motion import ArmState, ManipulatorDrive
+from qpcoord.base_motion import JointPlan
+from qpcoord.chord import Chord, Modification
 from qpcoord.errors import UnsupportedError
 from qpcoord.geometry import Array, closest_on_segments
 from qpcoord.obstacles3d import ObstacleField3D
@@ -116,7 +123,14 @@ class ArmPart:
     ee_segment: tuple[Array, Array]
     line: EndEffectorLineTask | None
     static_ranges_m: Array
+    parts: bool = False
+    chord: Chord | None = None
+    joint_plan: JointPlan | None = None
     ee_dev_max_m: float = 0.0
+    ee_plan_dev_max_m: float = 0.0
+
+    def ee_position(self, q: Array) -> Array:
+        return np.asarray(self.arm.positions(q)[self.arm.index(END_EFFECTOR)])
 
     def ee_deviation(self, q: Array) -> float:
         """Distance of the end effector at ``q`` from its start-goal segment."""
@@ -133,10 +147,11 @@ def make_arm_part(
 ) -> ArmPart:
     """The arm part of a manipulator agent, for the ``force`` or ``qp`` update."""
     m: Method = scenario.method
-    if m.application != "unified":
+    parts = m.application == "parts"
+    if parts and spec.task.ee_line:
         raise UnsupportedError(
-            f"robot {spec.name}: application 'parts' (base and arm planned apart) is not "
-            "available yet; use 'unified'"
+            f"robot {spec.name}: task.ee_line needs application 'unified' (the paper: "
+            "task-consistent motion is not possible when base and arm are planned apart)"
         )
     if m.repulsion != "current":
         raise UnsupportedError(
@@ -149,7 +164,7 @@ def make_arm_part(
     line = None
     updater: ArmForceUpdate | ArmQpUpdate
     if update == "force":
-        updater = ArmForceUpdate(arm)
+        updater = ArmForceUpdate(arm, frozen_base=parts)
     else:
         updater = ArmQpUpdate(
             arm,
@@ -157,6 +172,7 @@ def make_arm_part(
             trust_region=m.trust_region,
             ee_line=segment if spec.task.ee_line else None,
             solver=m.qp_solver,
+            frozen_base=parts,
         )
         line = updater.line
     project = (lambda q: line.project(arm, q)) if line is not None else None
@@ -171,6 +187,10 @@ def make_arm_part(
         ee_segment=segment,
         line=line,
         static_ranges_m=np.zeros(0),
+        parts=parts,
+        chord=Chord.straight(q_start, q_goal, m.way_poses, Modification(m.modification))
+        if parts
+        else None,
     )
     part.static_ranges_m = part.goal_ranges(static, m.d_r)
     return part

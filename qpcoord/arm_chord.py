@@ -26,7 +26,7 @@ from qpcoord.chord import Chord
 from qpcoord.forces import UpdateReport, elastic_force, repulsive_force
 from qpcoord.geometry import Array
 from qpcoord.obstacles3d import ObstacleField3D
-from qpcoord.robots.manipulator import Manipulator
+from qpcoord.robots.manipulator import BASE_DOF, Manipulator
 
 
 @dataclass(frozen=True)
@@ -93,13 +93,17 @@ class ArmForceUpdate:
 
     name = "force"
 
-    def __init__(self, arm: Manipulator) -> None:
+    def __init__(self, arm: Manipulator, *, frozen_base: bool = False) -> None:
         self.arm = arm
+        self.frozen_base = frozen_base
 
     def update(
         self, chord: Chord, field: ObstacleField3D, params: ArmChordParams, iterations: int
     ) -> UpdateReport:
         for _ in range(iterations):
-            chord.poses[1:-1] += params.alpha * joint_forces(self.arm, chord, field, params)
+            step = params.alpha * joint_forces(self.arm, chord, field, params)
+            if self.frozen_base:
+                step[:, :BASE_DOF] = 0.0
+            chord.poses[1:-1] += step
             chord.poses[1:-1] = np.clip(chord.poses[1:-1], self.arm.lower, self.arm.upper)
         return UpdateReport(iterations=iterations)

@@ -42,18 +42,27 @@ from qpcoord.arm_agent import (
     with_robots,
 )
 from qpcoord.arm_chord import control_point_paths
+from qpcoord.arm_motion import ArmState
+from qpcoord.base_motion import (
+    PASS_RADIUS_TRACKED_M,
+    TrackedBase,
+    configuration_plan,
+    rollout,
+)
 from qpcoord.chord import Chord, Modification
 from qpcoord.errors import RunTimeout
 from qpcoord.forces import ChordParams
 from qpcoord.geometry import Array, closest_on_segments, wrap_angle
 from qpcoord.metrics import Geometry, evaluate
-from qpcoord.motion import BaseDrive, BaseState, drive_for
+from qpcoord.motion import BaseDrive, BaseState, HolonomicDrive, UnicycleDrive
+from qpcoord.nonholonomic import Obstacles, PlannerSettings
 from qpcoord.obstacles import ObstacleField
 from qpcoord.obstacles3d import ObstacleField3D
+from qpcoord.planning import LevelPlanners, PlanningRobot, replan, static_planning_obstacles
 from qpcoord.results import RunResult
-from qpcoord.robots.catalog import RobotModel, get_model
+from qpcoord.robots.catalog import RobotModel, robot_model
 from qpcoord.robots.manipulator import manipulator_for
-from qpcoord.scenario.schema import Robot, Scenario
+from qpcoord.scenario.schema import Method, Robot, Scenario
 from qpcoord.updates import ChordUpdate, make_update
 
 
@@ -61,7 +70,7 @@ from qpcoord.updates import ChordUpdate, make_update
 class _Agent:
     spec: Robot
     model: RobotModel
-    drive: BaseDrive
+    drive: BaseDrive | None
     chord: Chord
     state: BaseState
     params: ChordParams
@@ -70,7 +79,17 @@ class _Agent:
     goal_heading_rad: float
     static_ranges_m: Array
     arm: ArmPart | None = None
+    base: TrackedBase | None = None
     tracking_err_max_m: float = 0.0
+
+    @property
+    def pass_radius_m(self) -> float:
+        return self.drive.pass_radius_m if self.drive is not None else PASS_RADIUS_TRACKED_M
+
+    @property
+    def unified(self) -> bool:
+        """A manipulator whose chord covers its whole configuration."""
+        return self.arm is not None and not self.arm.parts
 
     @property
     def base_chord(self) -> Array:
@@ -80,7 +99,7 @@ class _Agent:
     @property
     def position(self) -> Array:
         """The present pose in the chord's coordinates: base position, or configuration."""
-        return self.arm.state.q if self.arm is not None else self.state.position
+        return self.arm.state.q if self.unified and self.arm is not None else self.state.position
 
 
 def _distance_to_polyline(point: Array, path: Array) -> float:
@@ -104,7 +123,7 @@ def _agents(scenario: Scenario, update: str) -> list[_Agent]:
     m = scenario.method
     agents = []
     for spec in scenario.robots:
-        model = get_model(spec.model)
+        model = robot_model(spec.model, spec.drive)
         start = np.asarray(spec.start.base[:2], float)
         goal = np.asarray(spec.goal.base[:2], float)
         arm = (
@@ -112,14 +131,16 @@ def _agents(scenario: Scenario, update: str) -> list[_Agent]:
             if model.arm_dof and spec.start.arm is not None
             else None
         )
+        tracked = model.drive.is_nonholonomic
         agents.append(
             _Agent(
                 spec=spec,
                 model=model,
-                drive=drive_for(model, m.goal_tolerance),
+                drive=HolonomicDrive(model) if not tracked else None,
+                base=TrackedBase(model) if tracked else None,
                 chord=Chord.straight(
-                    start if arm is None else arm.state.q,
-                    goal if arm is None else arm.goal_q,
+                    start if arm is None or arm.parts else arm.state.q,
+                    goal if arm is None or arm.parts else arm.goal_q,
                     m.way_poses,
                     Modification(m.modification),
                 ),
@@ -173,8 +194,8 @@ def robots_in_reach(
     return {int(owner[k]) for near in hits for k in near}
 
 
-def _arm_at_goal(a: _Agent, q: Array, tol_rad: float) -> bool:
-    return a.arm is None or bool(np.all(np.abs(q[3:] - a.arm.goal_q[3:]) <= tol_rad))
+def _arm_at_goal(a: _Agent, tol_rad: float) -> bool:
+    return a.arm is None or bool(np.all(np.abs(a.arm.state.q[3:] - a.arm.goal_q[3:]) <= tol_rad))
 
 
 def _settled(a: _Agent, tol_m: float, tol_rad: float, dt_s: float) -> bool:
@@ -183,7 +204,7 @@ def _settled(a: _Agent, tol_m: float, tol_rad: float, dt_s: float) -> bool:
         float(np.linalg.norm(s.position - a.goal)) <= tol_m
         and abs(float(wrap_angle(s.theta_rad - a.goal_heading_rad))) <= tol_rad
         and abs(s.v_mps) <= a.model.a_max_mps2 * dt_s
-        and _arm_at_goal(a, a.position, tol_rad)
+        and _arm_at_goal(a, tol_rad)
     )
 
 
@@ -191,7 +212,8 @@ def _reach_points(a: _Agent) -> tuple[Array, float]:
     """The planar points of a chord that other robots can repel, and their largest radius."""
     if a.arm is None:
         return a.base_chord, a.model.radius_m
-    points = control_point_paths(a.arm.arm, a.chord.poses)[:, :, :2].reshape(-1, 2)
+    chord = a.arm.chord if a.arm.chord is not None else a.chord
+    points = control_point_paths(a.arm.arm, chord.poses)[:, :, :2].reshape(-1, 2)
     return points, max(c.radius_m for c in a.arm.arm.control_points)
 
 
@@ -234,10 +256,42 @@ def _arm_clearance(
 
 
 def _move_arm(a: _Agent, path: Array, dt_s: float) -> None:
-    """One sampling time of a manipulator's motion; its base state follows its configuration."""
+    """One sampling time of a unified manipulator on a holonomic base."""
     assert a.arm is not None
     old = a.arm.state.q
     a.arm.state = a.arm.drive.step(a.arm.state, path, dt_s)
+    _follow_configuration(a, old, dt_s)
+
+
+def _move_arm_on_tracked_base(a: _Agent, t_s: float, dt_s: float) -> None:
+    """Unified manipulator on a nonholonomic base: the base tracks the whole-body plan's base
+    motion, the joints follow its arm motion; the end effector is where both put it."""
+    assert a.arm is not None and a.base is not None and a.arm.joint_plan is not None
+    old = a.arm.state.q
+    a.state = a.base.step(a.state, t_s, dt_s)
+    planned = a.arm.joint_plan.at(t_s + dt_s)
+    yaw = old[2] + float(wrap_angle(a.state.theta_rad - old[2]))
+    q = np.concatenate([[a.state.x_m, a.state.y_m, yaw], planned.q[3:]])
+    a.arm.state = ArmState(q, planned.rate)
+    a.arm.ee_dev_max_m = max(a.arm.ee_dev_max_m, a.arm.ee_deviation(q))
+    gap = float(np.linalg.norm(a.arm.ee_position(q) - a.arm.ee_position(planned.q)))
+    a.arm.ee_plan_dev_max_m = max(a.arm.ee_plan_dev_max_m, gap)
+
+
+def _move_arm_joints(a: _Agent, dt_s: float) -> None:
+    """Parts application: the joints move along the arm chord on the executed base."""
+    assert a.arm is not None and a.arm.chord is not None
+    base = np.array([a.state.x_m, a.state.y_m, a.state.theta_rad])
+    q_now = np.concatenate([base, a.arm.state.q[3:]])
+    path = a.arm.chord.path_from(q_now)
+    path[:, :3] = base
+    a.arm.state = a.arm.drive.step(ArmState(q_now, a.arm.state.rate), path, dt_s)
+    a.arm.ee_dev_max_m = max(a.arm.ee_dev_max_m, a.arm.ee_deviation(a.arm.state.q))
+
+
+def _follow_configuration(a: _Agent, old: Array, dt_s: float) -> None:
+    """The base state of a manipulator whose configuration just moved from ``old``."""
+    assert a.arm is not None
     q = a.arm.state.q
     vel = (q[:2] - old[:2]) / dt_s
     a.state = BaseState(
@@ -249,6 +303,87 @@ def _move_arm(a: _Agent, path: Array, dt_s: float) -> None:
         float((q[2] - old[2]) / dt_s),
     )
     a.arm.ee_dev_max_m = max(a.arm.ee_dev_max_m, a.arm.ee_deviation(q))
+
+
+def _prepare_arm_chord(a: _Agent, reach_m: float) -> None:
+    """Parts application: the arm chord's base coordinates become the executed base pose."""
+    assert a.arm is not None and a.arm.chord is not None
+    chord = a.arm.chord
+    q_now = np.concatenate([[a.state.x_m, a.state.y_m, a.state.theta_rad], a.arm.state.q[3:]])
+    if chord.modification is Modification.FIRST:
+        chord.reanchor(q_now, reach_m)
+    else:
+        chord.mark_passed(q_now, reach_m)
+    chord.poses[:, :3] = q_now[:3]
+
+
+def _move(a: _Agent, t_s: float, dt_s: float) -> None:
+    """One sampling time of a robot's motion, and its tracking error."""
+    path = a.chord.path_from(a.position)
+    if a.unified and a.base is None:
+        _move_arm(a, path, dt_s)
+    elif a.unified:
+        _move_arm_on_tracked_base(a, t_s, dt_s)
+    elif a.base is not None:
+        a.state = a.base.step(a.state, t_s, dt_s)
+        if a.arm is not None:
+            _move_arm_joints(a, dt_s)
+    else:
+        assert a.drive is not None
+        a.state = a.drive.step(a.state, path, a.goal_heading_rad, dt_s)
+    error = (
+        a.base.plan_error(a.state, t_s + dt_s)
+        if a.base is not None
+        else _distance_to_polyline(a.position[:2], path[:, :2])
+    )
+    a.tracking_err_max_m = max(a.tracking_err_max_m, error)
+
+
+def _replan(
+    agents: list[_Agent],
+    t_s: float,
+    dt_s: float,
+    planners: LevelPlanners,
+    static: Obstacles,
+    m: Method,
+    levels_due: bool,
+) -> int:
+    """Plans for the tracked bases; returns the failures.
+
+    Plans derived from chords (``base_planner: chord``, unified manipulators) follow their
+    chords, which change every sampling time, so they are renewed every sampling time; the
+    levels' NLPs when ``levels_due`` (every ``replan_every``), around predictions of the others.
+    """
+    N = m.plan_knots
+    times: Array = t_s + dt_s * np.arange(N + 1, dtype=float)
+    robots = []
+    for i, a in enumerate(agents):
+        path = a.chord.path_from(a.position)
+        r = PlanningRobot(i, a.spec.priority, a.model, a.state, path[:, :2], a.goal_heading_rad)
+        robots.append(r)
+        if a.unified and a.arm is not None and a.base is not None:
+            a.base.plan, a.arm.joint_plan = configuration_plan(
+                a.arm.drive, a.arm.state, path, t_s, dt_s, N
+            )
+            r.future = a.base.plan.positions(times)
+        elif a.base is not None and m.base_planner == "chord":
+            law = UnicycleDrive(a.model, m.goal_tolerance)
+            a.base.plan = rollout(law, a.state, path, a.goal_heading_rad, t_s, dt_s, N)
+            r.future = a.base.plan.positions(times)
+        elif a.base is not None:
+            r.base = a.base
+        elif not levels_due:
+            continue
+        elif a.unified and a.arm is not None:
+            plan, _ = configuration_plan(a.arm.drive, a.arm.state, path, t_s, dt_s, N)
+            r.future = plan.positions(times)
+        else:
+            assert a.drive is not None
+            prediction = rollout(a.drive, a.state, path, a.goal_heading_rad, t_s, dt_s, N)
+            r.future = prediction.states[:, :2]
+    if not levels_due or not any(r.base is not None for r in robots):
+        return 0
+    return replan(robots, static, t_s, planners, m.goal_tolerance)
 
 
 def solve(
@@ -280,7 +415,9 @@ def solve(
 
     times = [0.0]
     poses = [np.array([[a.state.x_m, a.state.y_m, a.state.theta_rad] for a in agents])]
-    joints: dict[str, list[Array]] = {a.spec.name: [a.position[3:].copy()] for a in arms}
+    joints = {a.spec.name: [a.arm.state.q[3:].copy()] for a in arms if a.arm is not None}
+    planners = LevelPlanners(dt, bounds, PlannerSettings(knots=m.plan_knots))
+    static_obstacles = static_planning_obstacles(scenario, m.plan_knots)
     snap_times: list[float] = [0.0]
     snaps: list[Array] = [np.stack([a.base_chord.copy() for a in agents])]
     cycle_ms: list[float] = []
@@ -294,9 +431,11 @@ def solve(
         before = [(a.base_chord.copy(), a.chord.pursued) for a in agents]
         cycle_start = _time.perf_counter()
         for a in agents:
+            if a.arm is not None and a.arm.chord is not None:
+                _prepare_arm_chord(a, m.reach)
             if a.chord.modification is Modification.FIRST:
-                a.chord.reanchor(a.position, max(m.reach, a.drive.pass_radius_m))
-                if a.arm is not None and a.arm.line is not None:
+                a.chord.reanchor(a.position, max(m.reach, a.pass_radius_m))
+                if a.unified and a.arm is not None and a.arm.line is not None:
                     # Resampling in configuration space leaves the line to second order.
                     for j in range(1, a.chord.poses.shape[0] - 1):
                         a.chord.poses[j] = a.arm.line.project(a.arm.arm, a.chord.poses[j])
@@ -320,10 +459,12 @@ def solve(
             others = sorted(j for j in near if j != i and priorities[j] <= priorities[i])
             if a.arm is not None:
                 field_3d = _arm_field(a.arm, others, agents, present, parked, static_3d, m.d_r)
+                arm_chord = a.arm.chord if a.arm.chord is not None else a.chord
                 failures += a.arm.updater.update(
-                    a.chord, field_3d, a.arm.params, iterations
+                    arm_chord, field_3d, a.arm.params, iterations
                 ).failures
-                continue
+                if a.unified:
+                    continue
             if m.repulsion == "predicted" and others:
                 per_pose = []
                 for j in others:
@@ -349,25 +490,24 @@ def solve(
                 ranges_m=np.concatenate([robot_ranges, a.static_ranges_m]),
             )
             failures += a.updater.update(a.chord, field, a.params, iterations).failures
+        t_prev = (step - 1) * dt
+        levels_due = (step - 1) % m.replan_every == 0 or any(
+            a.base is not None and a.base.plan is None for a in agents
+        )
+        failures += _replan(agents, t_prev, dt, planners, static_obstacles, m, levels_due)
         cycle_ms.append((_time.perf_counter() - cycle_start) * 1e3)
 
         for a in agents:
-            path = a.chord.path_from(a.position)
-            if a.arm is not None:
-                _move_arm(a, path, dt)
-            else:
-                a.state = a.drive.step(a.state, path, a.goal_heading_rad, dt)
-            a.tracking_err_max_m = max(
-                a.tracking_err_max_m, _distance_to_polyline(a.position[:2], path[:, :2])
-            )
+            _move(a, t_prev, dt)
             if a.chord.modification is not Modification.FIRST:
-                a.chord.mark_passed(a.position, max(m.reach, a.drive.pass_radius_m))
+                a.chord.mark_passed(a.position, max(m.reach, a.pass_radius_m))
 
         t = step * dt
         times.append(t)
         poses.append(np.array([[a.state.x_m, a.state.y_m, a.state.theta_rad] for a in agents]))
         for a in arms:
-            joints[a.spec.name].append(a.position[3:].copy())
+            assert a.arm is not None
+            joints[a.spec.name].append(a.arm.state.q[3:].copy())
         done = all(_settled(a, m.goal_tolerance, m.heading_tolerance, dt) for a in agents)
         if step % m.snapshot_every == 0 or done:
             snap_times.append(t)
@@ -398,7 +538,10 @@ def solve(
             [a.arm.ee_dev_max_m if a.arm is not None else np.nan for a in agents]
         ),
         arm_clearance_m=_arm_clearance(agents, poses_arr, arm_joints, static_3d) if arms else None,
-        arm_at_goal=np.array([_arm_at_goal(a, a.position, m.heading_tolerance) for a in agents]),
+        arm_at_goal=np.array([_arm_at_goal(a, m.heading_tolerance) for a in agents]),
+        ee_plan_dev_max_m=np.array(
+            [a.arm.ee_plan_dev_max_m if a.arm is not None else np.nan for a in agents]
+        ),
     )
     return RunResult(
         scenario=scenario,

@@ -44,6 +44,7 @@ class RobotMetrics:
     jerk: float
     ee_line_dev_max_m: float
     tracking_err_max_m: float
+    ee_plan_dev_max_m: float = float("nan")
 
 
 @dataclass(frozen=True)
@@ -140,12 +141,14 @@ def evaluate(
     ee_line_dev_max_m: Array,
     arm_clearance_m: Array | None = None,
     arm_at_goal: Array | None = None,
+    ee_plan_dev_max_m: Array | None = None,
 ) -> tuple[RunMetrics, list[RobotMetrics]]:
     """All metrics of one run from its sampled trajectories (T, R, 2).
 
     A manipulator adds ``arm_clearance_m`` (T, R): the clearance of its arm's control points
     from everything, at the samples (``inf`` for a bare base), whose contact intervals count
-    as collisions; and ``arm_at_goal`` (R,): whether its arm ended at the goal joints.
+    as collisions; ``arm_at_goal`` (R,): whether its arm ended at the goal joints; and
+    ``ee_plan_dev_max_m`` (R,): how far its end effector got from where its plan put it.
     """
     dt = float(times[1] - times[0]) if times.shape[0] > 1 else 1.0
     R = positions.shape[1]
@@ -185,6 +188,9 @@ def evaluate(
                 jerk=float(jerk[i]),
                 ee_line_dev_max_m=float(ee_line_dev_max_m[i]),
                 tracking_err_max_m=float(tracking_err_max_m[i]),
+                ee_plan_dev_max_m=float(ee_plan_dev_max_m[i])
+                if ee_plan_dev_max_m is not None
+                else float("nan"),
             )
         )
     all_reached = all(r.reached for r in robots)

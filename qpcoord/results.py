@@ -35,7 +35,7 @@ RUN_COLUMNS = (
 ROBOT_COLUMNS = (
     "scenario", "update", "robot", "model", "priority", "reached", "time_to_goal_s",
     "path_length_m", "path_ratio", "min_clearance_m", "jerk", "ee_line_dev_max_m",
-    "tracking_err_max_m",
+    "tracking_err_max_m", "ee_plan_dev_max_m",
 )  # fmt: skip
 
 

@@ -97,8 +97,8 @@ def test_the_arm_clearance_counts_in_the_metrics() -> None:
     assert result.metrics.min_clearance_m == pytest.approx(0.1001, abs=2e-3)
 
 
-def test_parts_application_is_refused_until_it_exists() -> None:
+def test_the_end_effector_line_needs_the_unified_application() -> None:
     sc = scenario()
     sc = sc.model_copy(update={"method": sc.method.model_copy(update={"application": "parts"})})
-    with pytest.raises(UnsupportedError, match="parts"):
+    with pytest.raises(UnsupportedError, match="unified"):
         solve(sc, "qp")

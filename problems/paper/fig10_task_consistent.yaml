@@ -29,5 +29,8 @@ robots:
     priority: 2
     start: {base: [-3.0, 0.0, 0.0], arm: [0.0, 0.9, -1.2, 0.3, 0.0]}
     goal: {base: [3.0, 0.0, 0.0], arm: [0.0, 0.9, -1.2, 0.3, 0.0]}
+    # The unified application needs a base that can follow its chord (paper Fig. 11a): here
+    # Bullwinkle's base moves holonomically. fig11_unified shows the skid-steer case.
+    drive: holonomic
     elastic: {base: 1.0, ee: 500.0}
     task: {ee_line: true}

@@ -6,6 +6,9 @@ time: {dt: 0.1, limit: 60.0}
 world:
   bounds: [-5.0, -5.0, 5.0, 5.0]
 method:
+  # The paper's robots follow their chords: the tracker executes the chord as the look-ahead
+  # law drives it (the default, casadi, plans the bases instead).
+  base_planner: chord
   update: force
   way_poses: 20
   iterations: 3

@@ -33,7 +33,7 @@ from qpcoord.forces import UpdateReport
 from qpcoord.geometry import Array
 from qpcoord.obstacles3d import ObstacleField3D
 from qpcoord.qp.mink_tasks import EndEffectorLineTask, RepulsionTask
-from qpcoord.robots.manipulator import END_EFFECTOR, Manipulator
+from qpcoord.robots.manipulator import BASE_DOF, END_EFFECTOR, Manipulator
 
 #: OSQP on the arm QPs: ill-conditioned (end-effector weights of hundreds) and small, so a
 #: moderate tolerance with room to iterate; tighter ones make its infeasibility test misfire.
@@ -101,6 +101,7 @@ class ArmQpUpdate:
         trust_region: float = 0.3,
         ee_line: tuple[Array, Array] | None = None,
         solver: str = "osqp",
+        frozen_base: bool = False,
     ) -> None:
         self.arm = arm
         self.mj = mujoco.MjModel.from_xml_path(str(arm.path))
@@ -121,6 +122,8 @@ class ArmQpUpdate:
         ]
         self.repulsion: RepulsionTask | None = None
         self.line = EndEffectorLineTask(END_EFFECTOR, *ee_line) if ee_line is not None else None
+        # Parts application: the base coordinates are the executed base pose, not variables.
+        self.freeze = mink.DofFreezingTask(self.mj, list(range(BASE_DOF))) if frozen_base else None
 
     def _step(
         self, q: Array, targets: Array, field: ObstacleField3D, params: ArmChordParams
@@ -146,7 +149,7 @@ class ArmQpUpdate:
             self.repulsion.set_pairs([self.cp_names[c] for c in i], n[i, k], d[i, k], ranges[k])
             if i.size:
                 tasks.append(self.repulsion)
-        constraints = [self.line] if self.line is not None else None
+        constraints = [c for c in (self.line, self.freeze) if c is not None] or None
         if self.persistent is not None:
             problem = mink.build_ik(
                 self.configuration, tasks, dt=1.0, damping=self.mu, limits=self.limits,

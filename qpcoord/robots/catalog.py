@@ -169,3 +169,9 @@ def _mjcf_model(path: Path) -> RobotModel:
         arm_dof=arm.arm_dof,
         mjcf=path,
     )
+
+
+def robot_model(name: str, drive: str | None = None) -> RobotModel:
+    """The model of a scenario robot: its catalog or MJCF model, with its drive overridden."""
+    model = get_model(name)
+    return model if drive is None else replace(model, drive=Drive(drive))

@@ -179,6 +179,13 @@ def check_scenario(scenario: Scenario, source: str) -> None:
                     f"no control point {key!r} on {robot.model} "
                     f"(known: {', '.join(sorted(allowed))})",
                 )
+        if robot.task.ee_line and scenario.method.application == "parts":
+            raise ScenarioError(
+                source,
+                f"{at}.task.ee_line",
+                "needs method.application 'unified': task-consistent motion is not possible "
+                "when base and arm are planned apart (paper Sect. 5)",
+            )
         if robot.task.ee_line and not model.arm_dof:
             raise ScenarioError(
                 source, f"{at}.task.ee_line", f"model {robot.model} has no end effector"

@@ -115,6 +115,13 @@ class Method(Model):
         None,
         description="QP damping along the chord (force per m); default 1/alpha, as the force step",
     )
+    base_planner: Literal["casadi", "chord"] = Field(
+        "casadi",
+        description="nonholonomic bases: CasADi plans per priority level, or the chord itself "
+        "timed; either is executed by the LQR tracker",
+    )
+    plan_knots: int = Field(40, ge=5, description="planning horizon, in sampling times")
+    replan_every: int = Field(5, ge=1, description="sampling times between replans")
     qp_solver: str = Field(
         "osqp",
         pattern=r"^(osqp|qpsolvers:[a-z_]+)$",
@@ -159,6 +166,9 @@ class Robot(Model):
         description="elastic coefficient k_c per control point (Eq. 2); 'base' defaults to 1",
     )
     task: Task = Field(default_factory=Task)
+    drive: Literal["holonomic", "differential", "skid-steer"] | None = Field(
+        None, description="override the model's drive (e.g. a holonomic variant of a base)"
+    )
 
     _wrap_start = field_validator("start", mode="before")(_bare_list_is_base)
     _wrap_goal = field_validator("goal", mode="before")(_bare_list_is_base)

@@ -1,0 +1,359 @@
+r"""Nonholonomic bases planned with CasADi, one priority level at a time (receding horizon).
+
+All nonholonomic bases of one priority level are planned together as one NLP over ``N`` knots of
+step ``h`` (the run's sampling time), multiple shooting with RK4 on the unicycle
+
+.. math::
+
+    \dot x = v \cos\theta,\quad \dot y = v \sin\theta,\quad \dot\theta = \omega .
+
+For every robot ``i`` and knot ``k``:
+
+* bounds :math:`|v| \le v_{max}`, :math:`|\omega| \le \omega_{max}`, the acceleration bounds
+  :math:`|v_k - v_{k-1}| \le a_{max} h`, :math:`|\omega_k - \omega_{k-1}| \le \alpha_{max} h`
+  (from the present controls), and for skid-steer :math:`|v \pm \omega B/2| \le v_w`;
+* the world's walls as bounds on :math:`(x, y)`;
+* clearance :math:`|p_{ik} - o_{jk}|^2 \ge (r_i + r_j + m)^2` to every obstacle slot ``j``: the
+  time-indexed trajectories of higher levels (their plans, or what a chord-following robot is
+  predicted to do), static discs, and samples of static polygons' boundaries (spacing ``s``,
+  radius ``s/2``, which covers the edges), and the same constraint between the level's robots;
+  the margin ``m`` covers the motion between knots;
+* cost :math:`\sum_k w_{ref} |p_{ik} - c_{ik}|^2 + w_{\Delta v} \Delta v_k^2 +
+  w_{\Delta\omega} \Delta\omega_k^2 + w_{goal} |p_{iN} - c_{iN}|^2 +
+  w_\theta (1 - \cos(\theta_{iN} - \theta_{goal}))`, where :math:`c_{ik}` is the robot's elastic
+  chord traversed at a nominal speed (its reference path) and the heading term is on when the
+  goal is within the horizon.
+
+Each solver is built once per shape (models of the level, ``N``, obstacle slots), with
+``expand=True`` and parameters for everything that changes; a replan starts from the previous
+solution shifted by the time elapsed. IPOPT failure or timeout never raises: the caller keeps
+its last plan (or stops the robot) and counts the failure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from qpcoord.geometry import Array, resample
+from qpcoord.robots.catalog import Drive, RobotModel
+
+#: A far-away position for unused obstacle slots (m).
+FAR_M = 1e3
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Knobs of the base planner (see the module docstring)."""
+
+    knots: int = 40
+    margin_m: float = 0.05
+    obstacle_slots: int = 8
+    polygon_spacing_m: float = 0.2
+    nominal_speed_fraction: float = 0.8
+    w_ref: float = 1.0
+    w_goal: float = 10.0
+    w_dv: float = 1.0
+    w_dw: float = 0.1
+    w_heading: float = 5.0
+    max_cpu_s: float = 1.0
+    max_iter: int = 200
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A time-indexed plan: states (N+1, 3) at ``t0 + k h`` and controls (N, 2) between them."""
+
+    t0_s: float
+    step_s: float
+    states: Array
+    inputs: Array
+
+    @property
+    def t_end_s(self) -> float:
+        return self.t0_s + self.step_s * (self.states.shape[0] - 1)
+
+    def state_at(self, t_s: float) -> Array:
+        """The planned state at ``t_s`` (linear between knots, held after the end)."""
+        s = np.clip((t_s - self.t0_s) / self.step_s, 0.0, self.states.shape[0] - 1)
+        k = min(int(np.floor(s)), self.states.shape[0] - 2)
+        f = s - k
+        return np.asarray((1 - f) * self.states[k] + f * self.states[k + 1])
+
+    def input_at(self, t_s: float) -> Array:
+        """The planned control at ``t_s`` (held per interval; zero after the end)."""
+        k = int(np.floor((t_s - self.t0_s) / self.step_s + 1e-9))
+        if k >= self.inputs.shape[0]:
+            return np.zeros(2)
+        return np.asarray(self.inputs[max(k, 0)])
+
+    def positions(self, times_s: Array) -> Array:
+        """Planned positions (len, 2) at ``times_s``."""
+        return np.array([self.state_at(float(t))[:2] for t in times_s])
+
+    @classmethod
+    def standing(cls, t0_s: float, step_s: float, state: Array, knots: int) -> Plan:
+        """Stay where you are: the fallback when no plan exists."""
+        return cls(
+            t0_s, step_s, np.tile(np.asarray(state, float), (knots + 1, 1)), np.zeros((knots, 2))
+        )
+
+
+def reference_path(path: Array, speed_mps: float, step_s: float, knots: int) -> Array:
+    """Points (N+1, 2) along ``path`` at ``speed * h * k`` of arc length, held at its end."""
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    cum = np.concatenate(([0.0], np.cumsum(seg)))
+    s = np.minimum(speed_mps * step_s * np.arange(knots + 1), cum[-1])
+    if cum[-1] <= 1e-12:
+        return np.repeat(path[:1], knots + 1, axis=0)
+    keep = np.concatenate(([True], seg > 1e-12))
+    return np.stack([np.interp(s, cum[keep], path[keep, d]) for d in range(2)], axis=1)
+
+
+def polygon_samples(vertices: Array, spacing_m: float) -> Array:
+    """Points along a polygon's boundary, at most ``spacing_m`` apart: (P, 2)."""
+    closed = np.vstack([vertices, vertices[:1]])
+    length = float(np.sum(np.linalg.norm(np.diff(closed, axis=0), axis=1)))
+    n = max(int(np.ceil(length / spacing_m)) + 1, 4)
+    return resample(closed, n)[:-1]
+
+
+@dataclass(frozen=True)
+class Obstacles:
+    """Obstacle slots for one solve: trajectories (K, N+1, 2) and radii (K,)."""
+
+    paths: Array
+    radii_m: Array
+
+    @classmethod
+    def empty(cls, knots: int) -> Obstacles:
+        return cls(np.zeros((0, knots + 1, 2)), np.zeros(0))
+
+    def nearest(self, refs: Array, slots: int) -> Obstacles:
+        """The ``slots`` obstacles that come closest to the references (R, N+1, 2), padded."""
+        knots = refs.shape[1] - 1
+        if self.radii_m.shape[0] > slots:
+            gap = np.linalg.norm(self.paths[:, None] - refs[None], axis=-1).min(axis=(1, 2))
+            keep = np.argsort(gap - self.radii_m)[:slots]
+            paths, radii = self.paths[keep], self.radii_m[keep]
+        else:
+            paths, radii = self.paths, self.radii_m
+        pad = slots - radii.shape[0]
+        far = np.full((pad, knots + 1, 2), FAR_M) + np.arange(pad)[:, None, None] * 10.0
+        return Obstacles(np.concatenate([paths, far]), np.concatenate([radii, np.zeros(pad)]))
+
+
+@dataclass
+class SolveStats:
+    success: bool
+    status: str
+    iterations: int
+    wall_ms: float
+
+
+@dataclass
+class LevelPlanner:
+    """The NLP of one priority level's nonholonomic bases, built once and re-solved."""
+
+    models: tuple[RobotModel, ...]
+    step_s: float
+    bounds: Array
+    settings: PlannerSettings = field(default_factory=PlannerSettings)
+    _previous: Array | None = field(default=None, init=False)
+    _previous_t0: float = field(default=0.0, init=False)
+
+    def __post_init__(self) -> None:
+        self._build()
+
+    @property
+    def robots(self) -> int:
+        return len(self.models)
+
+    def _build(self) -> None:
+        N, K, R, h = self.settings.knots, self.settings.obstacle_slots, self.robots, self.step_s
+        s = self.settings
+        xs = ca.SX.sym("x", 3)
+        us = ca.SX.sym("u", 2)
+        f = ca.Function(
+            "f", [xs, us], [ca.vertcat(us[0] * ca.cos(xs[2]), us[0] * ca.sin(xs[2]), us[1])]
+        )
+        k1 = f(xs, us)
+        k2 = f(xs + h / 2 * k1, us)
+        k3 = f(xs + h / 2 * k2, us)
+        k4 = f(xs + h * k3, us)
+        rk4 = ca.Function("rk4", [xs, us], [xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+
+        X = [ca.SX.sym(f"X{i}", 3, N + 1) for i in range(R)]
+        U = [ca.SX.sym(f"U{i}", 2, N) for i in range(R)]
+        x0 = ca.SX.sym("x0", 3, R)
+        u0 = ca.SX.sym("u0", 2, R)
+        ref = [ca.SX.sym(f"ref{i}", 2, N + 1) for i in range(R)]
+        heading = ca.SX.sym("heading", 2, R)  # goal heading, weight switch
+        obs = [ca.SX.sym(f"obs{k}", 2, N + 1) for k in range(K)]
+        obs_r = ca.SX.sym("obs_r", K)
+
+        cost: Any = 0
+        g: list[Any] = []
+        lbg: list[float] = []
+        ubg: list[float] = []
+
+        def add(expr: Any, lo: float, hi: float) -> None:
+            g.append(expr)
+            n = int(expr.numel())
+            lbg.extend([lo] * n)
+            ubg.extend([hi] * n)
+
+        lbw: list[float] = []
+        ubw: list[float] = []
+        xmin, ymin, xmax, ymax = (float(b) for b in self.bounds)
+        for i, m in enumerate(self.models):
+            r = m.radius_m
+            add(X[i][:, 0] - x0[:, i], 0.0, 0.0)
+            for k in range(N):
+                add(X[i][:, k + 1] - rk4(X[i][:, k], U[i][:, k]), 0.0, 0.0)
+            prev = ca.horzcat(u0[:, i], U[i][:, :-1])
+            dU = U[i] - prev
+            add(dU[0, :].T, -m.a_max_mps2 * h, m.a_max_mps2 * h)
+            add(dU[1, :].T, -m.alpha_max_radps2 * h, m.alpha_max_radps2 * h)
+            if m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps):
+                half = m.track_m / 2.0
+                add(
+                    (U[i][0, :] + half * U[i][1, :]).T,
+                    -m.wheel_speed_max_mps,
+                    m.wheel_speed_max_mps,
+                )
+                add(
+                    (U[i][0, :] - half * U[i][1, :]).T,
+                    -m.wheel_speed_max_mps,
+                    m.wheel_speed_max_mps,
+                )
+            for k in range(1, N + 1):
+                p = X[i][:2, k]
+                for j in range(K):
+                    d = p - obs[j][:, k]
+                    add(ca.dot(d, d) - (r + obs_r[j] + s.margin_m) ** 2, 0.0, ca.inf)
+            pos = X[i][:2, :]
+            cost += s.w_ref * ca.sumsqr(pos[:, 1:] - ref[i][:, 1:])
+            cost += s.w_goal * ca.sumsqr(pos[:, N] - ref[i][:, N])
+            cost += s.w_dv * ca.sumsqr(dU[0, :]) + s.w_dw * ca.sumsqr(dU[1, :])
+            cost += heading[1, i] * s.w_heading * (1 - ca.cos(X[i][2, N] - heading[0, i]))
+            lbw += [xmin + r, ymin + r, -ca.inf] * (N + 1)
+            ubw += [xmax - r, ymax - r, ca.inf] * (N + 1)
+            lbw += [-m.v_max_mps, -m.omega_max_radps] * N
+            ubw += [m.v_max_mps, m.omega_max_radps] * N
+        for i in range(R):
+            for j in range(i + 1, R):
+                rr = self.models[i].radius_m + self.models[j].radius_m + s.margin_m
+                for k in range(1, N + 1):
+                    d = X[i][:2, k] - X[j][:2, k]
+                    add(ca.dot(d, d) - rr**2, 0.0, ca.inf)
+
+        w = ca.vertcat(*[ca.vertcat(ca.vec(X[i]), ca.vec(U[i])) for i in range(R)])
+        p = ca.vertcat(
+            ca.vec(x0), ca.vec(u0), *[ca.vec(r_) for r_ in ref], ca.vec(heading),
+            *[ca.vec(o) for o in obs], obs_r,
+        )  # fmt: skip
+        options: dict[str, Any] = {
+            "expand": True,
+            "print_time": False,
+            "ipopt.print_level": 0,
+            "ipopt.sb": "yes",
+            "ipopt.max_iter": s.max_iter,
+            "ipopt.max_cpu_time": s.max_cpu_s,
+            "ipopt.tol": 1e-6,
+            "ipopt.acceptable_tol": 1e-4,
+        }
+        self._solver = ca.nlpsol(
+            "level", "ipopt", {"x": w, "f": cost, "g": ca.vertcat(*g), "p": p}, options
+        )
+        self._lbw, self._ubw = np.array(lbw), np.array(ubw)
+        self._lbg, self._ubg = np.array(lbg), np.array(ubg)
+        self._n_per_robot = 3 * (N + 1) + 2 * N
+
+    def _unpack(self, w: Array) -> list[tuple[Array, Array]]:
+        N = self.settings.knots
+        out = []
+        for i in range(self.robots):
+            block = w[i * self._n_per_robot : (i + 1) * self._n_per_robot]
+            X = block[: 3 * (N + 1)].reshape(N + 1, 3)
+            U = block[3 * (N + 1) :].reshape(N, 2)
+            out.append((X, U))
+        return out
+
+    def _initial_guess(self, t0: float, x0: Array, refs: Array) -> Array:
+        N = self.settings.knots
+        if self._previous is not None:
+            shift = round((t0 - self._previous_t0) / self.step_s)
+            if 0 <= shift < N:
+                parts = []
+                for (X, U), start in zip(self._unpack(self._previous), x0, strict=True):
+                    Xs = np.vstack([X[shift:], np.repeat(X[-1:], shift, axis=0)])
+                    Us = np.vstack([U[shift:], np.zeros((shift, 2))])
+                    Xs[0] = start
+                    parts.append(np.concatenate([Xs.ravel(), Us.ravel()]))
+                return np.concatenate(parts)
+        parts = []
+        for start, ref in zip(x0, refs, strict=True):
+            d = np.diff(ref, axis=0)
+            theta = np.where(
+                np.linalg.norm(d, axis=1) > 1e-6, np.arctan2(d[:, 1], d[:, 0]), start[2]
+            )
+            theta = np.unwrap(np.concatenate([[start[2]], theta]))
+            X = np.column_stack([ref, theta])
+            X[0] = start
+            v = np.linalg.norm(d, axis=1) / self.step_s
+            U = np.column_stack([v, np.diff(theta) / self.step_s])
+            parts.append(np.concatenate([X.ravel(), U.ravel()]))
+        return np.concatenate(parts)
+
+    def solve(
+        self,
+        t0_s: float,
+        states: Array,
+        controls: Array,
+        refs: Array,
+        goal_headings: Array,
+        heading_on: Array,
+        obstacles: Obstacles,
+    ) -> tuple[list[Plan] | None, SolveStats]:
+        """Plans for the level's robots from ``states`` (R, 3) and ``controls`` (R, 2).
+
+        ``refs`` (R, N+1, 2) are the chords' reference points; ``goal_headings`` (R,) and
+        ``heading_on`` (R,) the goal heading and whether it is within the horizon. Returns
+        ``None`` plans when IPOPT fails or times out.
+        """
+        import time
+
+        slots = obstacles.nearest(refs, self.settings.obstacle_slots)
+        heading = np.stack([goal_headings, heading_on.astype(float)])
+        p = np.concatenate(
+            [
+                states.T.ravel(order="F"), controls.T.ravel(order="F"),
+                *[r.T.ravel(order="F") for r in refs], heading.ravel(order="F"),
+                *[o.T.ravel(order="F") for o in slots.paths], slots.radii_m,
+            ]
+        )  # fmt: skip
+        guess = self._initial_guess(t0_s, states, refs)
+        guess = np.clip(guess, self._lbw, self._ubw)
+        start = time.perf_counter()
+        sol = self._solver(
+            x0=guess, p=p, lbx=self._lbw, ubx=self._ubw, lbg=self._lbg, ubg=self._ubg
+        )
+        wall_ms = (time.perf_counter() - start) * 1e3
+        stats = self._solver.stats()
+        status = str(stats.get("return_status", ""))
+        ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
+        w = np.asarray(sol["x"]).ravel()
+        if ok:
+            g = np.asarray(sol["g"]).ravel()
+            ok = bool(np.all(g >= self._lbg - 1e-5) and np.all(g <= self._ubg + 1e-5))
+        result = SolveStats(ok, status, int(stats.get("iter_count", 0)), wall_ms)
+        if not ok:
+            self._previous = None
+            return None, result
+        self._previous, self._previous_t0 = w, t0_s
+        plans = [Plan(t0_s, self.step_s, X, U) for X, U in self._unpack(w)]
+        return plans, result
