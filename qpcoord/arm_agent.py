@@ -126,6 +126,7 @@ class ArmPart:
     parts: bool = False
     chord: Chord | None = None
     joint_plan: JointPlan | None = None
+    planned_q: Array | None = None
     ee_dev_max_m: float = 0.0
     ee_plan_dev_max_m: float = 0.0
 

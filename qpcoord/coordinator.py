@@ -84,7 +84,11 @@ class _Agent:
 
     @property
     def pass_radius_m(self) -> float:
-        return self.drive.pass_radius_m if self.drive is not None else PASS_RADIUS_TRACKED_M
+        """Way poses this close count as passed: exact for a holonomic disc; for a tracked base
+        and a configuration-space chord, a margin that keeps crowded way poses from stalling."""
+        if self.drive is not None and not self.unified:
+            return self.drive.pass_radius_m
+        return PASS_RADIUS_TRACKED_M
 
     @property
     def unified(self) -> bool:
@@ -273,6 +277,7 @@ def _move_arm_on_tracked_base(a: _Agent, t_s: float, dt_s: float) -> None:
     yaw = old[2] + float(wrap_angle(a.state.theta_rad - old[2]))
     q = np.concatenate([[a.state.x_m, a.state.y_m, yaw], planned.q[3:]])
     a.arm.state = ArmState(q, planned.rate)
+    a.arm.planned_q = planned.q
     a.arm.ee_dev_max_m = max(a.arm.ee_dev_max_m, a.arm.ee_deviation(q))
     gap = float(np.linalg.norm(a.arm.ee_position(q) - a.arm.ee_position(planned.q)))
     a.arm.ee_plan_dev_max_m = max(a.arm.ee_plan_dev_max_m, gap)
@@ -317,6 +322,12 @@ def _prepare_arm_chord(a: _Agent, reach_m: float) -> None:
     chord.poses[:, :3] = q_now[:3]
 
 
+def _executed_q(a: _Agent) -> Array:
+    """A manipulator's configuration: executed base pose and arm joints."""
+    assert a.arm is not None
+    return np.concatenate([[a.state.x_m, a.state.y_m, a.state.theta_rad], a.arm.state.q[3:]])
+
+
 def _move(a: _Agent, t_s: float, dt_s: float) -> None:
     """One sampling time of a robot's motion, and its tracking error."""
     path = a.chord.path_from(a.position)
@@ -346,25 +357,33 @@ def _replan(
     planners: LevelPlanners,
     static: Obstacles,
     m: Method,
-    levels_due: bool,
+    renew: bool,
 ) -> int:
     """Plans for the tracked bases; returns the failures.
 
-    Plans derived from chords (``base_planner: chord``, unified manipulators) follow their
-    chords, which change every sampling time, so they are renewed every sampling time; the
-    levels' NLPs when ``levels_due`` (every ``replan_every``), around predictions of the others.
+    Plans of ``base_planner: chord`` bases follow their chords as the look-ahead law would,
+    which reacts to the chord every sampling time, so they are renewed every sampling time.
+    The levels' NLPs, and the whole-body plans of unified manipulators on nonholonomic bases,
+    when ``renew`` (every ``replan_every``): between two, the tracker follows the plan.
     """
     N = m.plan_knots
     times: Array = t_s + dt_s * np.arange(N + 1, dtype=float)
+    levels_due = (
+        renew
+        and m.base_planner == "casadi"
+        and any(a.base is not None and not a.unified for a in agents)
+    )
     robots = []
     for i, a in enumerate(agents):
         path = a.chord.path_from(a.position)
         r = PlanningRobot(i, a.spec.priority, a.model, a.state, path[:, :2], a.goal_heading_rad)
         robots.append(r)
         if a.unified and a.arm is not None and a.base is not None:
-            a.base.plan, a.arm.joint_plan = configuration_plan(
-                a.arm.drive, a.arm.state, path, t_s, dt_s, N
-            )
+            if renew or a.arm.joint_plan is None:
+                a.base.plan, a.arm.joint_plan = configuration_plan(
+                    a.arm.drive, a.arm.state, path, t_s, dt_s, N
+                )
+            assert a.base.plan is not None
             r.future = a.base.plan.positions(times)
         elif a.base is not None and m.base_planner == "chord":
             law = UnicycleDrive(a.model, m.goal_tolerance)
@@ -416,6 +435,7 @@ def solve(
     times = [0.0]
     poses = [np.array([[a.state.x_m, a.state.y_m, a.state.theta_rad] for a in agents])]
     joints = {a.spec.name: [a.arm.state.q[3:].copy()] for a in arms if a.arm is not None}
+    planned = {a.spec.name: [_executed_q(a)] for a in arms}
     planners = LevelPlanners(dt, bounds, PlannerSettings(knots=m.plan_knots))
     static_obstacles = static_planning_obstacles(scenario, m.plan_knots)
     snap_times: list[float] = [0.0]
@@ -491,10 +511,10 @@ def solve(
             )
             failures += a.updater.update(a.chord, field, a.params, iterations).failures
         t_prev = (step - 1) * dt
-        levels_due = (step - 1) % m.replan_every == 0 or any(
+        renew = (step - 1) % m.replan_every == 0 or any(
             a.base is not None and a.base.plan is None for a in agents
         )
-        failures += _replan(agents, t_prev, dt, planners, static_obstacles, m, levels_due)
+        failures += _replan(agents, t_prev, dt, planners, static_obstacles, m, renew)
         cycle_ms.append((_time.perf_counter() - cycle_start) * 1e3)
 
         for a in agents:
@@ -508,6 +528,9 @@ def solve(
         for a in arms:
             assert a.arm is not None
             joints[a.spec.name].append(a.arm.state.q[3:].copy())
+            planned[a.spec.name].append(
+                a.arm.planned_q.copy() if a.arm.planned_q is not None else _executed_q(a)
+            )
         done = all(_settled(a, m.goal_tolerance, m.heading_tolerance, dt) for a in agents)
         if step % m.snapshot_every == 0 or done:
             snap_times.append(t)
@@ -518,6 +541,7 @@ def solve(
     times_arr = np.asarray(times)
     poses_arr = np.stack(poses)
     arm_joints = {name: np.stack(q) for name, q in joints.items()}
+    planned_configurations = {name: np.stack(q) for name, q in planned.items()}
     geometry = Geometry(
         radii_m=radii,
         circles=tuple((s_centres[k], float(s_radii[k])) for k in range(s_radii.shape[0])),
@@ -551,6 +575,7 @@ def solve(
         chord_times_s=np.asarray(snap_times),
         chords=np.stack(snaps),
         arm_joints=arm_joints,
+        planned_configurations=planned_configurations,
         cycle_ms=np.asarray(cycle_ms),
         solver_failures=failures,
         metrics=run_metrics,

@@ -43,6 +43,8 @@ from qpcoord.robots.catalog import Drive, RobotModel
 
 #: A far-away position for unused obstacle slots (m).
 FAR_M = 1e3
+#: Iterations a warm-started replan gets before it is retried from a cold start.
+WARM_MAX_ITER = 30
 
 
 @dataclass(frozen=True)
@@ -200,41 +202,41 @@ class LevelPlanner:
         lbg: list[float] = []
         ubg: list[float] = []
 
-        def add(expr: Any, lo: float, hi: float) -> None:
+        g_keys: list[tuple[Any, int, int]] = []
+
+        def add(expr: Any, lo: float, hi: float, group: Any, knots: Any) -> None:
+            """Constraint rows, keyed by (group, knot, position) for shifting their duals."""
             g.append(expr)
             n = int(expr.numel())
             lbg.extend([lo] * n)
             ubg.extend([hi] * n)
+            ks = np.broadcast_to(np.asarray(knots), (n,))
+            g_keys.extend((group, int(k), p) for p, k in enumerate(ks))
 
         lbw: list[float] = []
         ubw: list[float] = []
         xmin, ymin, xmax, ymax = (float(b) for b in self.bounds)
         for i, m in enumerate(self.models):
             r = m.radius_m
-            add(X[i][:, 0] - x0[:, i], 0.0, 0.0)
+            add(X[i][:, 0] - x0[:, i], 0.0, 0.0, ("x0", i), -1)
             for k in range(N):
-                add(X[i][:, k + 1] - rk4(X[i][:, k], U[i][:, k]), 0.0, 0.0)
+                add(X[i][:, k + 1] - rk4(X[i][:, k], U[i][:, k]), 0.0, 0.0, ("dyn", i), k)
             prev = ca.horzcat(u0[:, i], U[i][:, :-1])
             dU = U[i] - prev
-            add(dU[0, :].T, -m.a_max_mps2 * h, m.a_max_mps2 * h)
-            add(dU[1, :].T, -m.alpha_max_radps2 * h, m.alpha_max_radps2 * h)
+            steps = np.arange(N)
+            add(dU[0, :].T, -m.a_max_mps2 * h, m.a_max_mps2 * h, ("dv", i), steps)
+            add(dU[1, :].T, -m.alpha_max_radps2 * h, m.alpha_max_radps2 * h, ("dw", i), steps)
             if m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps):
                 half = m.track_m / 2.0
-                add(
-                    (U[i][0, :] + half * U[i][1, :]).T,
-                    -m.wheel_speed_max_mps,
-                    m.wheel_speed_max_mps,
-                )
-                add(
-                    (U[i][0, :] - half * U[i][1, :]).T,
-                    -m.wheel_speed_max_mps,
-                    m.wheel_speed_max_mps,
-                )
+                v_w = m.wheel_speed_max_mps
+                add((U[i][0, :] + half * U[i][1, :]).T, -v_w, v_w, ("right", i), steps)
+                add((U[i][0, :] - half * U[i][1, :]).T, -v_w, v_w, ("left", i), steps)
             for k in range(1, N + 1):
                 p = X[i][:2, k]
                 for j in range(K):
                     d = p - obs[j][:, k]
-                    add(ca.dot(d, d) - (r + obs_r[j] + s.margin_m) ** 2, 0.0, ca.inf)
+                    gap = ca.dot(d, d) - (r + obs_r[j] + s.margin_m) ** 2
+                    add(gap, 0.0, ca.inf, ("obs", i, j), k)
             pos = X[i][:2, :]
             cost += s.w_ref * ca.sumsqr(pos[:, 1:] - ref[i][:, 1:])
             cost += s.w_goal * ca.sumsqr(pos[:, N] - ref[i][:, N])
@@ -249,7 +251,7 @@ class LevelPlanner:
                 rr = self.models[i].radius_m + self.models[j].radius_m + s.margin_m
                 for k in range(1, N + 1):
                     d = X[i][:2, k] - X[j][:2, k]
-                    add(ca.dot(d, d) - rr**2, 0.0, ca.inf)
+                    add(ca.dot(d, d) - rr**2, 0.0, ca.inf, ("pair", i, j), k)
 
         w = ca.vertcat(*[ca.vertcat(ca.vec(X[i]), ca.vec(U[i])) for i in range(R)])
         p = ca.vertcat(
@@ -266,12 +268,50 @@ class LevelPlanner:
             "ipopt.tol": 1e-6,
             "ipopt.acceptable_tol": 1e-4,
         }
-        self._solver = ca.nlpsol(
-            "level", "ipopt", {"x": w, "f": cost, "g": ca.vertcat(*g), "p": p}, options
-        )
+        problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": p}
+        self._cold = ca.nlpsol("level", "ipopt", problem, options)
+        # Replans start from the shifted previous primal-dual solution, near the optimum.
+        # A warm solve that does not converge quickly is retried cold (see solve).
+        warm = {
+            **options,
+            "ipopt.warm_start_init_point": "yes",
+            "ipopt.mu_init": 1e-3,
+            "ipopt.warm_start_bound_push": 1e-3,
+            "ipopt.warm_start_mult_bound_push": 1e-3,
+            "ipopt.max_iter": WARM_MAX_ITER,
+        }
+        self._warm = ca.nlpsol("level_warm", "ipopt", problem, warm)
         self._lbw, self._ubw = np.array(lbw), np.array(ubw)
         self._lbg, self._ubg = np.array(lbg), np.array(ubg)
         self._n_per_robot = 3 * (N + 1) + 2 * N
+        x_keys = [
+            (("X" if c < 3 * (N + 1) else "U", i), k, p)
+            for i in range(R)
+            for c, (k, p) in enumerate(
+                [(k, p) for k in range(N + 1) for p in range(3)]
+                + [(k, p) for k in range(N) for p in range(2)]
+            )
+        ]
+        self._keys = {"g": g_keys, "x": x_keys}
+        self._shift_maps: dict[tuple[str, int], Array] = {}
+        self._duals: tuple[Array, Array] | None = None
+
+    def _shift_map(self, which: str, shift: int) -> Array:
+        """Index of the row ``shift`` knots later in the same group (its last row if none)."""
+        key = (which, shift)
+        if key not in self._shift_maps:
+            keys = self._keys[which]
+            where: dict[tuple[Any, int, int], int] = {k: n for n, k in enumerate(keys)}
+            last: dict[tuple[Any, int], int] = {}
+            for n, (group, _, pos) in enumerate(keys):
+                last[(group, pos)] = n
+            self._shift_maps[key] = np.array(
+                [
+                    n if knot < 0 else where.get((group, knot + shift, pos), last[(group, pos)])
+                    for n, (group, knot, pos) in enumerate(keys)
+                ]
+            )
+        return self._shift_maps[key]
 
     def _unpack(self, w: Array) -> list[tuple[Array, Array]]:
         N = self.settings.knots
@@ -283,18 +323,23 @@ class LevelPlanner:
             out.append((X, U))
         return out
 
-    def _initial_guess(self, t0: float, x0: Array, refs: Array) -> Array:
+    def _initial_guess(
+        self, t0: float, x0: Array, refs: Array
+    ) -> tuple[Array, tuple[Array, Array] | None]:
+        """The shifted previous solution and its shifted duals, or a guess from the references."""
         N = self.settings.knots
-        if self._previous is not None:
+        if self._previous is not None and self._duals is not None:
             shift = round((t0 - self._previous_t0) / self.step_s)
             if 0 <= shift < N:
+                lam_x = self._duals[0][self._shift_map("x", shift)]
+                lam_g = self._duals[1][self._shift_map("g", shift)]
                 parts = []
                 for (X, U), start in zip(self._unpack(self._previous), x0, strict=True):
                     Xs = np.vstack([X[shift:], np.repeat(X[-1:], shift, axis=0)])
                     Us = np.vstack([U[shift:], np.zeros((shift, 2))])
                     Xs[0] = start
                     parts.append(np.concatenate([Xs.ravel(), Us.ravel()]))
-                return np.concatenate(parts)
+                return np.concatenate(parts), (lam_x, lam_g)
         parts = []
         for start, ref in zip(x0, refs, strict=True):
             d = np.diff(ref, axis=0)
@@ -307,7 +352,7 @@ class LevelPlanner:
             v = np.linalg.norm(d, axis=1) / self.step_s
             U = np.column_stack([v, np.diff(theta) / self.step_s])
             parts.append(np.concatenate([X.ravel(), U.ravel()]))
-        return np.concatenate(parts)
+        return np.concatenate(parts), None
 
     def solve(
         self,
@@ -336,24 +381,34 @@ class LevelPlanner:
                 *[o.T.ravel(order="F") for o in slots.paths], slots.radii_m,
             ]
         )  # fmt: skip
-        guess = self._initial_guess(t0_s, states, refs)
+        guess, duals = self._initial_guess(t0_s, states, refs)
         guess = np.clip(guess, self._lbw, self._ubw)
+        bounds = {"lbx": self._lbw, "ubx": self._ubw, "lbg": self._lbg, "ubg": self._ubg}
         start = time.perf_counter()
-        sol = self._solver(
-            x0=guess, p=p, lbx=self._lbw, ubx=self._ubw, lbg=self._lbg, ubg=self._ubg
-        )
+        iterations = 0
+        ok, status, sol = False, "", {}
+        attempts = [(self._warm, duals)] if duals is not None else []
+        for solver, lam in [*attempts, (self._cold, None)]:
+            if lam is not None:
+                sol = solver(x0=guess, p=p, lam_x0=lam[0], lam_g0=lam[1], **bounds)
+            else:
+                sol = solver(x0=guess, p=p, **bounds)
+            stats = solver.stats()
+            iterations += int(stats.get("iter_count", 0))
+            status = str(stats.get("return_status", ""))
+            ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
+            if ok:
+                g = np.asarray(sol["g"]).ravel()
+                ok = bool(np.all(g >= self._lbg - 1e-5) and np.all(g <= self._ubg + 1e-5))
+            if ok:
+                break
         wall_ms = (time.perf_counter() - start) * 1e3
-        stats = self._solver.stats()
-        status = str(stats.get("return_status", ""))
-        ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
         w = np.asarray(sol["x"]).ravel()
-        if ok:
-            g = np.asarray(sol["g"]).ravel()
-            ok = bool(np.all(g >= self._lbg - 1e-5) and np.all(g <= self._ubg + 1e-5))
-        result = SolveStats(ok, status, int(stats.get("iter_count", 0)), wall_ms)
+        result = SolveStats(ok, status, iterations, wall_ms)
         if not ok:
-            self._previous = None
+            self._previous = self._duals = None
             return None, result
         self._previous, self._previous_t0 = w, t0_s
+        self._duals = (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
         plans = [Plan(t0_s, self.step_s, X, U) for X, U in self._unpack(w)]
         return plans, result

@@ -121,3 +121,62 @@ def plot_arm_views(result: RunResult, robot: str) -> Figure:
     )
     fig.tight_layout()
     return fig
+
+
+def plot_plan_vs_executed(result: RunResult, robot: str) -> Figure:
+    """Paper Fig. 11: where the plan puts the base and the end effector, and where they go.
+
+    From above: the planned base path (dashed) and the executed one (solid) with the base's
+    heading at a few instants, and the same for the end effector; beside it, the distances
+    between plan and execution over time.
+    """
+    spec = result.scenario.robots[result.robot_names.index(robot)]
+    model = get_model(spec.model)
+    arm = manipulator_for(model)
+    executed = result.configurations(robot)
+    planned = result.planned_configurations.get(robot, executed)
+    ee = arm.index(END_EFFECTOR)
+    ee_exec = control_point_paths(arm, executed)[:, ee]
+    ee_plan = control_point_paths(arm, planned)[:, ee]
+    fig, (top, gaps) = plt.subplots(1, 2, figsize=(13.0, 4.8), width_ratios=(1.6, 1.0))
+    for j, other in enumerate(result.scenario.robots):
+        if other.name != robot:
+            x, y = result.poses[-1, j, :2]
+            top.add_patch(Circle((float(x), float(y)), get_model(other.model).radius_m,
+                                 color="tab:blue", alpha=0.35))  # fmt: skip
+    top.plot(planned[:, 0], planned[:, 1], "--", color="0.4", lw=1.2, label="base, planned")
+    top.plot(executed[:, 0], executed[:, 1], color="0.1", lw=1.6, label="base, executed")
+    top.plot(
+        ee_plan[:, 0], ee_plan[:, 1], "--", color="salmon", lw=1.2, label="end effector, planned"
+    )
+    top.plot(ee_exec[:, 0], ee_exec[:, 1], color="crimson", lw=1.6, label="end effector, executed")
+    T = executed.shape[0]
+    for k in np.unique(np.linspace(0, T - 1, min(ARMS_SHOWN, T)).round().astype(int)):
+        for q, colour in ((planned[k], "0.5"), (executed[k], "0.1")):
+            top.add_patch(Circle((q[0], q[1]), model.radius_m, fill=False, lw=0.6, color=colour))
+            dx, dy = model.radius_m * np.cos(q[2]), model.radius_m * np.sin(q[2])
+            top.arrow(q[0], q[1], dx, dy, width=0.01, head_width=0.06,
+                      length_includes_head=True, color=colour)  # fmt: skip
+    top.set_aspect("equal")
+    top.set_xlabel("x (m)")
+    top.set_ylabel("y (m)")
+    top.legend(fontsize=7, loc="best")
+    top.set_title("from above: plan (dashed) and execution (solid)", fontsize=9)
+    t = result.times_s
+    gaps.plot(t, np.linalg.norm(executed[:, :2] - planned[:, :2], axis=1), color="0.1",
+              label="base")  # fmt: skip
+    gaps.plot(t, np.linalg.norm(ee_exec - ee_plan, axis=1), color="crimson", label="end effector")
+    gaps.set_xlabel("t (s)")
+    gaps.set_ylabel("executed - planned (m)")
+    gaps.legend(fontsize=8)
+    gaps.set_title("distance from the plan", fontsize=9)
+    rm = result.robot_metrics[result.robot_names.index(robot)]
+    fig.suptitle(
+        f"{result.scenario.name} · {result.update} · {robot} ({result.scenario.method.application}"
+        f" application, {model.drive.value} base): base tracking error "
+        f"{rm.tracking_err_max_m:.3f} m, end effector off its plan {rm.ee_plan_dev_max_m:.3f} m,"
+        f" goal reached {rm.reached}",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    return fig

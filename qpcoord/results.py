@@ -50,6 +50,8 @@ class RunResult:
         chords: (S, R, M+2, 2) chord snapshots.
         cycle_ms: (T-1,) compute time of the chord updates of each sampling time.
         arm_joints: per manipulator (by robot name), its arm joints at every sample (T, n).
+        planned_configurations: per manipulator, the configuration its plan had for every
+            sample (T, 3 + n); the executed one where the robot follows its chord itself.
     """
 
     scenario: Scenario
@@ -64,6 +66,7 @@ class RunResult:
     robot_metrics: list[RobotMetrics]
     wall_s: float
     arm_joints: dict[str, Array] = field(default_factory=dict)
+    planned_configurations: dict[str, Array] = field(default_factory=dict)
 
     @property
     def robot_names(self) -> list[str]:
@@ -124,6 +127,7 @@ class RunResult:
                 "cycle_ms": self.cycle_ms,
                 "robots": np.array(self.robot_names),
                 **{f"arm_joints_{name}": q for name, q in self.arm_joints.items()},
+                **{f"planned_{name}": q for name, q in self.planned_configurations.items()},
             }
             np.savez_compressed(tmp / "trajectory.npz", allow_pickle=False, **arrays)
             summary = {
@@ -137,11 +141,14 @@ class RunResult:
 
                 plt.close(self.plot(tmp / "paths.png"))
                 if self.arm_joints:
-                    from qpcoord.plots_arm import plot_arm_views
+                    from qpcoord.plots_arm import plot_arm_views, plot_plan_vs_executed
 
                     for robot in self.arm_joints:
                         fig = plot_arm_views(self, robot)
                         fig.savefig(tmp / f"arm_views_{robot}.png", dpi=110)
+                        plt.close(fig)
+                        fig = plot_plan_vs_executed(self, robot)
+                        fig.savefig(tmp / f"plan_vs_executed_{robot}.png", dpi=110)
                         plt.close(fig)
             if animate:
                 from qpcoord.plots import animate as make_gif

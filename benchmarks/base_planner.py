@@ -1,0 +1,99 @@
+"""Base planner benchmark: cold and warm solve times of one level's CasADi NLP, side by side.
+
+For 1, 2 and 4 bases of one priority level (Bullwinkle, Scout, PeopleBot, Scout: skid-steer and
+differential drives) crossing a 10 m square, horizons of 30, 50 and 60 knots (h = 0.1 s), and 0
+or 3 higher-priority robots moving across the area:
+
+* **cold**: building the solver (``nlpsol`` with ``expand=True``) plus its first solve;
+* **warm**: a replan 0.5 s later from the shifted previous solution, as the run does, with the
+  bases moved along their first plans; median of ``REPLANS`` consecutive replans.
+
+Run: ``python benchmarks/base_planner.py``. Target: warm replan <= 10 ms for one base, 50 knots
+and 3 moving obstacles.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+from qpcoord.nonholonomic import LevelPlanner, Obstacles, PlannerSettings, reference_path
+from qpcoord.robots.catalog import CATALOG
+
+H = 0.1
+REPLANS = 8
+SHIFT = 5
+BOUNDS = np.array([-5.0, -5.0, 5.0, 5.0])
+MODELS = ("bullwinkle", "scout2", "peoplebot", "scout2")
+
+
+def level(bases: int) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Starts on a circle of radius 3 and goals opposite: everyone crosses the centre."""
+    angles = 2 * np.pi * np.arange(bases) / max(bases, 1) + 0.3
+    starts = np.stack([3 * np.cos(angles), 3 * np.sin(angles), angles + np.pi], axis=1)
+    goals = [-s[:2] for s in starts]
+    return starts, goals
+
+
+def moving(count: int, knots: int, t0: float) -> Obstacles:
+    """Robots crossing the square along lines at 0.4 m/s, seen over the horizon from ``t0``."""
+    t = t0 + H * np.arange(knots + 1)
+    paths = []
+    for k in range(count):
+        direction = np.array([np.cos(1.0 + 2.1 * k), np.sin(1.0 + 2.1 * k)])
+        start = -3.5 * direction + np.array([0.0, 0.8 * (k - 1)])
+        paths.append(start + 0.4 * t[:, None] * direction)
+    if not paths:
+        return Obstacles.empty(knots)
+    return Obstacles(np.stack(paths), np.full(count, 0.3))
+
+
+def run(bases: int, knots: int, obstacles: int) -> tuple[float, float, int]:
+    models = tuple(CATALOG[m] for m in MODELS[:bases])
+    starts, goals = level(bases)
+    settings = PlannerSettings(knots=knots, obstacle_slots=max(obstacles, 1))
+    states, controls = starts.copy(), np.zeros((bases, 2))
+    failures = 0
+    warm: list[float] = []
+    t_cold = time.perf_counter()
+    planner = LevelPlanner(models, H, BOUNDS, settings)
+    cold_ms = 0.0
+    for replan in range(REPLANS + 1):
+        t0 = replan * SHIFT * H
+        refs = np.stack(
+            [
+                reference_path(np.stack([s[:2], g]), 0.8 * m.v_max_mps, H, knots)
+                for s, g, m in zip(states, goals, models, strict=True)
+            ]
+        )
+        plans, stats = planner.solve(
+            t0, states, controls, refs, np.zeros(bases), np.zeros(bases),
+            moving(obstacles, knots, t0),
+        )  # fmt: skip
+        if replan == 0:
+            cold_ms = (time.perf_counter() - t_cold) * 1e3
+        else:
+            warm.append(stats.wall_ms)
+        if plans is None:
+            failures += 1
+            continue
+        states = np.array([p.state_at(t0 + SHIFT * H) for p in plans])
+        controls = np.array([p.input_at(t0 + SHIFT * H) for p in plans])
+    return cold_ms, statistics.median(warm), failures
+
+
+def main() -> None:
+    print("| bases | knots | moving obstacles | cold ms (build + solve) | warm replan ms (median) "
+          "| failures |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
+    for bases in (1, 2, 4):
+        for knots in (30, 50, 60):
+            for obstacles in (0, 3):
+                cold, warm, failures = run(bases, knots, obstacles)
+                print(f"| {bases} | {knots} | {obstacles} | {cold:.0f} | {warm:.1f} | {failures} |")
+
+
+if __name__ == "__main__":
+    main()
