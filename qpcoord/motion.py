@@ -102,6 +102,24 @@ def _turn_toward(
     return w, float(wrap_angle(theta + w * dt_s))
 
 
+def unicycle_limits(
+    model: RobotModel, v: float, w: float, v_prev: float, w_prev: float, dt_s: float
+) -> tuple[float, float]:
+    """``(v, w)`` within the acceleration bounds from ``(v_prev, w_prev)``, the speed and turn
+    rate bounds, and for skid-steer the wheel-speed bound ``|v| + |w| B / 2 <= v_w`` (scaled)."""
+    dv, dw = model.a_max_mps2 * dt_s, model.alpha_max_radps2 * dt_s
+    v = float(np.clip(v, v_prev - dv, v_prev + dv))
+    w = float(np.clip(w, w_prev - dw, w_prev + dw))
+    v = float(np.clip(v, -model.v_max_mps, model.v_max_mps))
+    w = float(np.clip(w, -model.omega_max_radps, model.omega_max_radps))
+    if model.drive is Drive.SKID_STEER:
+        wheel = abs(v) + abs(w) * model.track_m / 2.0
+        if wheel > model.wheel_speed_max_mps:
+            scale = model.wheel_speed_max_mps / wheel
+            v, w = v * scale, w * scale
+    return v, w
+
+
 @dataclass(frozen=True)
 class HolonomicDrive:
     """A base that moves in any direction (Xavier's synchro drive)."""
@@ -149,18 +167,7 @@ class UnicycleDrive:
         return LOOKAHEAD_MIN_M
 
     def _limit(self, v: float, w: float, state: BaseState, dt_s: float) -> tuple[float, float]:
-        m = self.model
-        dv, dw = m.a_max_mps2 * dt_s, m.alpha_max_radps2 * dt_s
-        v = float(np.clip(v, state.v_mps - dv, state.v_mps + dv))
-        w = float(np.clip(w, state.omega_radps - dw, state.omega_radps + dw))
-        v = float(np.clip(v, -m.v_max_mps, m.v_max_mps))
-        w = float(np.clip(w, -m.omega_max_radps, m.omega_max_radps))
-        if m.drive is Drive.SKID_STEER:
-            wheel = abs(v) + abs(w) * m.track_m / 2.0
-            if wheel > m.wheel_speed_max_mps:
-                scale = m.wheel_speed_max_mps / wheel
-                v, w = v * scale, w * scale
-        return v, w
+        return unicycle_limits(self.model, v, w, state.v_mps, state.omega_radps, dt_s)
 
     def step(
         self, state: BaseState, path: Array, goal_heading_rad: float, dt_s: float

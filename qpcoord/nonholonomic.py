@@ -26,12 +26,16 @@ For every robot ``i`` and knot ``k``:
 
 Each solver is built once per shape (models of the level, ``N``, obstacle slots), with
 ``expand=True`` and parameters for everything that changes; a replan starts from the previous
-solution shifted by the time elapsed. IPOPT failure or timeout never raises: the caller keeps
-its last plan (or stops the robot) and counts the failure.
+primal-dual solution shifted by the time elapsed (every constraint row's multiplier moves to
+the row of the same constraint that many knots later), with a small initial barrier, and is
+retried from a cold start if it does not converge in ``WARM_MAX_ITER`` iterations. IPOPT
+failure or timeout never raises: the caller keeps its last plan (or stops the robot) and counts
+the failure.
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -370,8 +374,6 @@ class LevelPlanner:
         ``heading_on`` (R,) the goal heading and whether it is within the horizon. Returns
         ``None`` plans when IPOPT fails or times out.
         """
-        import time
-
         slots = obstacles.nearest(refs, self.settings.obstacle_slots)
         heading = np.stack([goal_headings, heading_on.astype(float)])
         p = np.concatenate(
@@ -389,10 +391,14 @@ class LevelPlanner:
         ok, status, sol = False, "", {}
         attempts = [(self._warm, duals)] if duals is not None else []
         for solver, lam in [*attempts, (self._cold, None)]:
-            if lam is not None:
-                sol = solver(x0=guess, p=p, lam_x0=lam[0], lam_g0=lam[1], **bounds)
-            else:
-                sol = solver(x0=guess, p=p, **bounds)
+            try:
+                if lam is not None:
+                    sol = solver(x0=guess, p=p, lam_x0=lam[0], lam_g0=lam[1], **bounds)
+                else:
+                    sol = solver(x0=guess, p=p, **bounds)
+            except RuntimeError as err:  # an evaluation error inside IPOPT: a failed solve
+                status = str(err).splitlines()[0]
+                continue
             stats = solver.stats()
             iterations += int(stats.get("iter_count", 0))
             status = str(stats.get("return_status", ""))
@@ -403,11 +409,11 @@ class LevelPlanner:
             if ok:
                 break
         wall_ms = (time.perf_counter() - start) * 1e3
-        w = np.asarray(sol["x"]).ravel()
         result = SolveStats(ok, status, iterations, wall_ms)
         if not ok:
             self._previous = self._duals = None
             return None, result
+        w = np.asarray(sol["x"]).ravel()
         self._previous, self._previous_t0 = w, t0_s
         self._duals = (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
         plans = [Plan(t0_s, self.step_s, X, U) for X, U in self._unpack(w)]

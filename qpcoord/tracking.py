@@ -41,6 +41,7 @@ import control as ct
 import numpy as np
 
 from qpcoord.geometry import Array, wrap_angle
+from qpcoord.motion import unicycle_limits
 from qpcoord.robots.catalog import Drive, RobotModel
 
 #: Lowest reference speed the gain schedule uses (m/s); see the module docstring.
@@ -139,20 +140,9 @@ class UnicycleTracker:
 
     def saturate(self, u: Array, u_prev: Array, dt_s: float) -> Array:
         """``u`` within speed, turn-rate, acceleration and wheel-speed bounds."""
-        m = self.model
-        v = float(np.clip(u[0], u_prev[0] - m.a_max_mps2 * dt_s, u_prev[0] + m.a_max_mps2 * dt_s))
-        w = float(
-            np.clip(
-                u[1], u_prev[1] - m.alpha_max_radps2 * dt_s, u_prev[1] + m.alpha_max_radps2 * dt_s
-            )
+        v, w = unicycle_limits(
+            self.model, float(u[0]), float(u[1]), float(u_prev[0]), float(u_prev[1]), dt_s
         )
-        v = float(np.clip(v, -m.v_max_mps, m.v_max_mps))
-        w = float(np.clip(w, -m.omega_max_radps, m.omega_max_radps))
-        if m.drive is Drive.SKID_STEER:
-            wheel = abs(v) + abs(w) * m.track_m / 2.0
-            if wheel > m.wheel_speed_max_mps:
-                scale = m.wheel_speed_max_mps / wheel
-                v, w = v * scale, w * scale
         return np.array([v, w])
 
     def control(self, state: Array, ref: Array, u_ref: Array, u_prev: Array, dt_s: float) -> Array:
