@@ -6,8 +6,12 @@ At each sampling time (DESIGN.md "One run"):
    walls, robots of higher priority and robots of its own priority (the highest level ignores
    everyone else) -- and updates its chord ``iterations`` times. Obstacles are the other robots'
    poses at the start of the sampling time (``repulsion: current``, the paper's choice), or their
-   chords' way poses matched by how far ahead of the robot they lie (``predicted``);
-2. every robot moves for ``dt`` along its chord within its drive's limits.
+   chords' way poses matched by how far ahead of the robot they lie (``predicted``). A
+   manipulator's arm chord is updated against 3-D obstacles (:mod:`qpcoord.arm_agent`);
+2. nonholonomic bases get plans (:mod:`qpcoord.planning`, :mod:`qpcoord.base_motion`): from
+   the CasADi level planner every ``replan_every`` sampling times, or from their chords;
+3. every robot moves for ``dt``: a holonomic base along its chord within its limits, a
+   nonholonomic one through its tracker and plant, a manipulator's arm along its chord.
 
 Repulsion ranges: ``d_r`` for a moving robot; for what does not move -- static obstacles, the
 walls, and robots settled at their goals -- ``min(d_r, c)`` with ``c`` the clearance the robot's
@@ -28,157 +32,46 @@ from __future__ import annotations
 
 import time as _time
 from collections.abc import Iterable
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from qpcoord.agents import (
+    Agent,
+    arm_at_goal,
+    executed_q,
+    make_agents,
+    move,
+    prepare_arm_chord,
+    settled,
+    static_field,
+)
 from qpcoord.arm_agent import (
     ArmPart,
-    make_arm_part,
     min_clearance,
     static_field_3d,
     with_robots,
 )
 from qpcoord.arm_chord import control_point_paths
-from qpcoord.arm_motion import ArmState
 from qpcoord.base_motion import (
-    PASS_RADIUS_TRACKED_M,
-    TrackedBase,
     configuration_plan,
     rollout,
 )
-from qpcoord.chord import Chord, Modification
+from qpcoord.chord import Modification
 from qpcoord.errors import RunTimeout
-from qpcoord.forces import ChordParams
-from qpcoord.geometry import Array, closest_on_segments, wrap_angle
+from qpcoord.geometry import Array
 from qpcoord.metrics import Geometry, evaluate
-from qpcoord.motion import BaseDrive, BaseState, HolonomicDrive, UnicycleDrive
+from qpcoord.motion import UnicycleDrive
 from qpcoord.nonholonomic import Obstacles, PlannerSettings
 from qpcoord.obstacles import ObstacleField
 from qpcoord.obstacles3d import ObstacleField3D
 from qpcoord.planning import LevelPlanners, PlanningRobot, replan, static_planning_obstacles
 from qpcoord.results import RunResult
-from qpcoord.robots.catalog import RobotModel, robot_model
-from qpcoord.robots.manipulator import manipulator_for
-from qpcoord.scenario.schema import Method, Robot, Scenario
-from qpcoord.updates import ChordUpdate, make_update
+from qpcoord.scenario.schema import Method, Scenario
 
 
-@dataclass
-class _Agent:
-    spec: Robot
-    model: RobotModel
-    drive: BaseDrive | None
-    chord: Chord
-    state: BaseState
-    params: ChordParams
-    updater: ChordUpdate
-    goal: Array
-    goal_heading_rad: float
-    static_ranges_m: Array
-    arm: ArmPart | None = None
-    base: TrackedBase | None = None
-    tracking_err_max_m: float = 0.0
-
-    @property
-    def pass_radius_m(self) -> float:
-        """Way poses this close count as passed: exact for a holonomic disc; for a tracked base
-        and a configuration-space chord, a margin that keeps crowded way poses from stalling."""
-        if self.drive is not None and not self.unified:
-            return self.drive.pass_radius_m
-        return PASS_RADIUS_TRACKED_M
-
-    @property
-    def unified(self) -> bool:
-        """A manipulator whose chord covers its whole configuration."""
-        return self.arm is not None and not self.arm.parts
-
-    @property
-    def base_chord(self) -> Array:
-        """The chord's base positions (M+2, 2): what other robots see of it."""
-        return np.asarray(self.chord.poses[:, :2])
-
-    @property
-    def position(self) -> Array:
-        """The present pose in the chord's coordinates: base position, or configuration."""
-        return self.arm.state.q if self.unified and self.arm is not None else self.state.position
-
-
-def _distance_to_polyline(point: Array, path: Array) -> float:
-    if path.shape[0] < 2:
-        return float(np.linalg.norm(point - path[0]))
-    c = closest_on_segments(point[None], path[:-1], path[1:])[0]
-    return float(np.min(np.linalg.norm(c - point, axis=1)))
-
-
-def _goal_ranges(scenario: Scenario, goal: Array, radius_m: float) -> Array:
-    """Ranges toward the static obstacles and walls, in ObstacleField column order."""
-    centres, radii, polygons, bounds = _static_field(scenario)
-    field = ObstacleField(
-        disc_centres=centres, disc_radii_m=radii, polygons=polygons, bounds=bounds
-    )
-    clearance, _ = field.clearance(goal[None], radius_m)
-    return np.asarray(np.clip(clearance[0], 0.0, scenario.method.d_r))
-
-
-def _agents(scenario: Scenario, update: str) -> list[_Agent]:
-    m = scenario.method
-    agents = []
-    for spec in scenario.robots:
-        model = robot_model(spec.model, spec.drive)
-        start = np.asarray(spec.start.base[:2], float)
-        goal = np.asarray(spec.goal.base[:2], float)
-        arm = (
-            make_arm_part(spec, model, manipulator_for(model), scenario, update)
-            if model.arm_dof and spec.start.arm is not None
-            else None
-        )
-        tracked = model.drive.is_nonholonomic
-        agents.append(
-            _Agent(
-                spec=spec,
-                model=model,
-                drive=HolonomicDrive(model) if not tracked else None,
-                base=TrackedBase(model) if tracked else None,
-                chord=Chord.straight(
-                    start if arm is None or arm.parts else arm.state.q,
-                    goal if arm is None or arm.parts else arm.goal_q,
-                    m.way_poses,
-                    Modification(m.modification),
-                ),
-                state=BaseState(
-                    float(start[0]), float(start[1]), float(wrap_angle(spec.start.base[2]))
-                ),
-                params=ChordParams(
-                    k_c=spec.k_c_base,
-                    k_r=m.k_r,
-                    d_r_m=m.d_r,
-                    alpha=m.alpha,
-                    radius_m=model.radius_m,
-                ),
-                updater=make_update(update, m),
-                goal=goal,
-                goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
-                static_ranges_m=_goal_ranges(scenario, goal, model.radius_m),
-                arm=arm,
-            )
-        )
-    return agents
-
-
-def _static_field(scenario: Scenario) -> tuple[Array, Array, tuple[Array, ...], Array]:
-    circles = [o.circle for o in scenario.world.obstacles if o.circle is not None]
-    centres = np.array([c.center for c in circles], float).reshape(-1, 2)
-    radii = np.array([c.radius for c in circles], float)
-    polygons = tuple(
-        np.asarray(o.polygon, float) for o in scenario.world.obstacles if o.polygon is not None
-    )
-    return centres, radii, polygons, np.asarray(scenario.world.bounds, float)
-
-
-def _predicted_centres(me: _Agent, other_poses: Array, other_pursued: int) -> Array:
+def _predicted_centres(me: Agent, other_poses: Array, other_pursued: int) -> Array:
     """The other robot's way poses matched to my interior way poses by steps ahead: (M, 2)."""
     m = me.chord.poses.shape[0]
     ahead = np.arange(1, m - 1) - me.chord.pursued
@@ -198,21 +91,7 @@ def robots_in_reach(
     return {int(owner[k]) for near in hits for k in near}
 
 
-def _arm_at_goal(a: _Agent, tol_rad: float) -> bool:
-    return a.arm is None or bool(np.all(np.abs(a.arm.state.q[3:] - a.arm.goal_q[3:]) <= tol_rad))
-
-
-def _settled(a: _Agent, tol_m: float, tol_rad: float, dt_s: float) -> bool:
-    s = a.state
-    return (
-        float(np.linalg.norm(s.position - a.goal)) <= tol_m
-        and abs(float(wrap_angle(s.theta_rad - a.goal_heading_rad))) <= tol_rad
-        and abs(s.v_mps) <= a.model.a_max_mps2 * dt_s
-        and _arm_at_goal(a, tol_rad)
-    )
-
-
-def _reach_points(a: _Agent) -> tuple[Array, float]:
+def _reach_points(a: Agent) -> tuple[Array, float]:
     """The planar points of a chord that other robots can repel, and their largest radius."""
     if a.arm is None:
         return a.base_chord, a.model.radius_m
@@ -224,7 +103,7 @@ def _reach_points(a: _Agent) -> tuple[Array, float]:
 def _arm_field(
     a: ArmPart,
     others: list[int],
-    agents: list[_Agent],
+    agents: list[Agent],
     present: Array,
     parked: Array,
     static: ObstacleField3D,
@@ -240,7 +119,7 @@ def _arm_field(
 
 
 def _arm_clearance(
-    agents: list[_Agent], poses: Array, joints: dict[str, Array], static: ObstacleField3D
+    agents: list[Agent], poses: Array, joints: dict[str, Array], static: ObstacleField3D
 ) -> Array:
     """Sampled clearance of every manipulator's arm points from everything: (T, R), inf else."""
     T, R = poses.shape[0], len(agents)
@@ -259,99 +138,8 @@ def _arm_clearance(
     return out
 
 
-def _move_arm(a: _Agent, path: Array, dt_s: float) -> None:
-    """One sampling time of a unified manipulator on a holonomic base."""
-    assert a.arm is not None
-    old = a.arm.state.q
-    a.arm.state = a.arm.drive.step(a.arm.state, path, dt_s)
-    _follow_configuration(a, old, dt_s)
-
-
-def _move_arm_on_tracked_base(a: _Agent, t_s: float, dt_s: float) -> None:
-    """Unified manipulator on a nonholonomic base: the base tracks the whole-body plan's base
-    motion, the joints follow its arm motion; the end effector is where both put it."""
-    assert a.arm is not None and a.base is not None and a.arm.joint_plan is not None
-    old = a.arm.state.q
-    a.state = a.base.step(a.state, t_s, dt_s)
-    planned = a.arm.joint_plan.at(t_s + dt_s)
-    yaw = old[2] + float(wrap_angle(a.state.theta_rad - old[2]))
-    q = np.concatenate([[a.state.x_m, a.state.y_m, yaw], planned.q[3:]])
-    a.arm.state = ArmState(q, planned.rate)
-    a.arm.planned_q = planned.q
-    a.arm.ee_dev_max_m = max(a.arm.ee_dev_max_m, a.arm.ee_deviation(q))
-    gap = float(np.linalg.norm(a.arm.ee_position(q) - a.arm.ee_position(planned.q)))
-    a.arm.ee_plan_dev_max_m = max(a.arm.ee_plan_dev_max_m, gap)
-
-
-def _move_arm_joints(a: _Agent, dt_s: float) -> None:
-    """Parts application: the joints move along the arm chord on the executed base."""
-    assert a.arm is not None and a.arm.chord is not None
-    base = np.array([a.state.x_m, a.state.y_m, a.state.theta_rad])
-    q_now = np.concatenate([base, a.arm.state.q[3:]])
-    path = a.arm.chord.path_from(q_now)
-    path[:, :3] = base
-    a.arm.state = a.arm.drive.step(ArmState(q_now, a.arm.state.rate), path, dt_s)
-    a.arm.ee_dev_max_m = max(a.arm.ee_dev_max_m, a.arm.ee_deviation(a.arm.state.q))
-
-
-def _follow_configuration(a: _Agent, old: Array, dt_s: float) -> None:
-    """The base state of a manipulator whose configuration just moved from ``old``."""
-    assert a.arm is not None
-    q = a.arm.state.q
-    vel = (q[:2] - old[:2]) / dt_s
-    a.state = BaseState(
-        float(q[0]),
-        float(q[1]),
-        float(wrap_angle(q[2])),
-        (float(vel[0]), float(vel[1])),
-        float(np.linalg.norm(vel)),
-        float((q[2] - old[2]) / dt_s),
-    )
-    a.arm.ee_dev_max_m = max(a.arm.ee_dev_max_m, a.arm.ee_deviation(q))
-
-
-def _prepare_arm_chord(a: _Agent, reach_m: float) -> None:
-    """Parts application: the arm chord's base coordinates become the executed base pose."""
-    assert a.arm is not None and a.arm.chord is not None
-    chord = a.arm.chord
-    q_now = np.concatenate([[a.state.x_m, a.state.y_m, a.state.theta_rad], a.arm.state.q[3:]])
-    if chord.modification is Modification.FIRST:
-        chord.reanchor(q_now, reach_m)
-    else:
-        chord.mark_passed(q_now, reach_m)
-    chord.poses[:, :3] = q_now[:3]
-
-
-def _executed_q(a: _Agent) -> Array:
-    """A manipulator's configuration: executed base pose and arm joints."""
-    assert a.arm is not None
-    return np.concatenate([[a.state.x_m, a.state.y_m, a.state.theta_rad], a.arm.state.q[3:]])
-
-
-def _move(a: _Agent, t_s: float, dt_s: float) -> None:
-    """One sampling time of a robot's motion, and its tracking error."""
-    path = a.chord.path_from(a.position)
-    if a.unified and a.base is None:
-        _move_arm(a, path, dt_s)
-    elif a.unified:
-        _move_arm_on_tracked_base(a, t_s, dt_s)
-    elif a.base is not None:
-        a.state = a.base.step(a.state, t_s, dt_s)
-        if a.arm is not None:
-            _move_arm_joints(a, dt_s)
-    else:
-        assert a.drive is not None
-        a.state = a.drive.step(a.state, path, a.goal_heading_rad, dt_s)
-    error = (
-        a.base.plan_error(a.state, t_s + dt_s)
-        if a.base is not None
-        else _distance_to_polyline(a.position[:2], path[:, :2])
-    )
-    a.tracking_err_max_m = max(a.tracking_err_max_m, error)
-
-
 def _replan(
-    agents: list[_Agent],
+    agents: list[Agent],
     t_s: float,
     dt_s: float,
     planners: LevelPlanners,
@@ -421,12 +209,12 @@ def solve(
     m = scenario.method
     update = update or m.update
     iterations = m.iterations_for(update)
-    agents = _agents(scenario, update)
+    agents = make_agents(scenario, update)
     R = len(agents)
     dt = scenario.time.dt
     n_steps = int(np.ceil(scenario.time.limit / dt - 1e-9))
     order = sorted(range(R), key=lambda i: agents[i].spec.priority)
-    s_centres, s_radii, s_polygons, bounds = _static_field(scenario)
+    s_centres, s_radii, s_polygons, bounds = static_field(scenario)
     static_3d = static_field_3d(scenario)
     radii = np.array([a.model.radius_m for a in agents])
     priorities = np.array([a.spec.priority for a in agents])
@@ -435,7 +223,7 @@ def solve(
     times = [0.0]
     poses = [np.array([[a.state.x_m, a.state.y_m, a.state.theta_rad] for a in agents])]
     joints = {a.spec.name: [a.arm.state.q[3:].copy()] for a in arms if a.arm is not None}
-    planned = {a.spec.name: [_executed_q(a)] for a in arms}
+    planned = {a.spec.name: [executed_q(a)] for a in arms}
     planners = LevelPlanners(dt, bounds, PlannerSettings(knots=m.plan_knots))
     static_obstacles = static_planning_obstacles(scenario, m.plan_knots)
     snap_times: list[float] = [0.0]
@@ -447,12 +235,12 @@ def solve(
         if timeout_s is not None and _time.perf_counter() - wall_start > timeout_s:
             raise RunTimeout(f"timed out after {timeout_s:g} s at t = {times[-1]:.1f} s")
         present = np.array([a.state.position for a in agents])
-        parked = np.array([_settled(a, m.goal_tolerance, m.heading_tolerance, dt) for a in agents])
+        parked = np.array([settled(a, m.goal_tolerance, m.heading_tolerance, dt) for a in agents])
         before = [(a.base_chord.copy(), a.chord.pursued) for a in agents]
         cycle_start = _time.perf_counter()
         for a in agents:
             if a.arm is not None and a.arm.chord is not None:
-                _prepare_arm_chord(a, m.reach)
+                prepare_arm_chord(a, m.reach)
             if a.chord.modification is Modification.FIRST:
                 a.chord.reanchor(a.position, max(m.reach, a.pass_radius_m))
                 if a.unified and a.arm is not None and a.arm.line is not None:
@@ -518,7 +306,7 @@ def solve(
         cycle_ms.append((_time.perf_counter() - cycle_start) * 1e3)
 
         for a in agents:
-            _move(a, t_prev, dt)
+            move(a, t_prev, dt)
             if a.chord.modification is not Modification.FIRST:
                 a.chord.mark_passed(a.position, max(m.reach, a.pass_radius_m))
 
@@ -529,9 +317,9 @@ def solve(
             assert a.arm is not None
             joints[a.spec.name].append(a.arm.state.q[3:].copy())
             planned[a.spec.name].append(
-                a.arm.planned_q.copy() if a.arm.planned_q is not None else _executed_q(a)
+                a.arm.planned_q.copy() if a.arm.planned_q is not None else executed_q(a)
             )
-        done = all(_settled(a, m.goal_tolerance, m.heading_tolerance, dt) for a in agents)
+        done = all(settled(a, m.goal_tolerance, m.heading_tolerance, dt) for a in agents)
         if step % m.snapshot_every == 0 or done:
             snap_times.append(t)
             snaps.append(np.stack([a.base_chord.copy() for a in agents]))
@@ -562,7 +350,7 @@ def solve(
             [a.arm.ee_dev_max_m if a.arm is not None else np.nan for a in agents]
         ),
         arm_clearance_m=_arm_clearance(agents, poses_arr, arm_joints, static_3d) if arms else None,
-        arm_at_goal=np.array([_arm_at_goal(a, m.heading_tolerance) for a in agents]),
+        arm_at_goal=np.array([arm_at_goal(a, m.heading_tolerance) for a in agents]),
         ee_plan_dev_max_m=np.array(
             [a.arm.ee_plan_dev_max_m if a.arm is not None else np.nan for a in agents]
         ),
