@@ -38,15 +38,6 @@ LOOKAHEAD_M = 0.25
 REVERSE_M = 0.3
 
 
-def _points_at(path: Array, s: Array) -> Array:
-    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    cum = np.concatenate(([0.0], np.cumsum(seg)))
-    if cum[-1] <= 1e-12:
-        return np.repeat(path[:1], np.size(s), axis=0).astype(float)
-    keep = np.concatenate(([True], seg > 1e-12))
-    return np.stack([np.interp(s, cum[keep], path[keep, d]) for d in range(path.shape[1])], axis=1)
-
-
 def _with_inputs(t0_s: float, step_s: float, states: Array) -> Plan:
     """A plan from states: inputs are the speed along the heading and the turn rate."""
     d = np.diff(states, axis=0)

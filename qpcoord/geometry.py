@@ -111,7 +111,7 @@ def segment_segment_distance(p0: Array, p1: Array, q0: Array, q1: Array) -> Arra
 
 
 def polyline_length(path: Array) -> float:
-    """Length of a polyline (P, 2)."""
+    """Length of a polyline (P, D)."""
     return float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
 
 
@@ -148,16 +148,20 @@ def first_point_beyond(path: Array, centre: Array, radius: float) -> Array:
     return np.asarray(path[-1], dtype=float)
 
 
-def resample(path: Array, n: int) -> Array:
-    """``n`` points evenly spaced by arc length along a polyline (P, D), ends included."""
+def points_at_arc_lengths(path: Array, s: Array) -> Array:
+    """Points of a polyline (P, D) at arc lengths ``s`` from its start, clipped to its ends."""
     seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
     cum = np.concatenate(([0.0], np.cumsum(seg)))
     if cum[-1] <= EPS_LENGTH_M:
-        return np.repeat(path[:1], n, axis=0).astype(float)
-    s = np.linspace(0.0, cum[-1], n)
+        return np.repeat(path[:1], np.size(s), axis=0).astype(float)
     keep = np.concatenate(([True], seg > EPS_LENGTH_M))
     cum, pts = cum[keep], path[keep]
     return np.stack([np.interp(s, cum, pts[:, k]) for k in range(pts.shape[1])], axis=1)
+
+
+def resample(path: Array, n: int) -> Array:
+    """``n`` points evenly spaced by arc length along a polyline (P, D), ends included."""
+    return points_at_arc_lengths(path, np.linspace(0.0, polyline_length(path), n))
 
 
 def wrap_angle(a: Array | float) -> Array:

@@ -42,7 +42,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from qpcoord.geometry import Array, resample
+from qpcoord.geometry import Array, points_at_arc_lengths, resample
 from qpcoord.robots.catalog import Drive, RobotModel
 
 #: A far-away position for unused obstacle slots (m).
@@ -110,13 +110,8 @@ class Plan:
 
 def reference_path(path: Array, speed_mps: float, step_s: float, knots: int) -> Array:
     """Points (N+1, 2) along ``path`` at ``speed * h * k`` of arc length, held at its end."""
-    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    cum = np.concatenate(([0.0], np.cumsum(seg)))
-    s = np.minimum(speed_mps * step_s * np.arange(knots + 1), cum[-1])
-    if cum[-1] <= 1e-12:
-        return np.repeat(path[:1], knots + 1, axis=0)
-    keep = np.concatenate(([True], seg > 1e-12))
-    return np.stack([np.interp(s, cum[keep], path[keep, d]) for d in range(2)], axis=1)
+    s: Array = speed_mps * step_s * np.arange(knots + 1, dtype=float)
+    return points_at_arc_lengths(path, s)
 
 
 def polygon_samples(vertices: Array, spacing_m: float) -> Array:
