@@ -154,6 +154,8 @@ def _replan(
     The levels' NLPs, and the whole-body plans of unified manipulators on nonholonomic bases,
     when ``renew`` (every ``replan_every``): between two, the tracker follows the plan.
     """
+    if not any(a.base is not None for a in agents):
+        return 0  # every base follows its chord itself
     N = m.plan_knots
     times: Array = t_s + dt_s * np.arange(N + 1, dtype=float)
     levels_due = (
