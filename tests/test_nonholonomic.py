@@ -157,3 +157,15 @@ def test_fig11_unified_base_cannot_follow_and_the_arm_leaves_its_plan() -> None:
     assert u.tracking_err_max_m >= 5.0 * max(p.tracking_err_max_m, 1e-3)
     assert u.ee_plan_dev_max_m >= 0.1  # the end effector is 10 cm and more off its plan
     assert unified.metrics.collisions == 0
+
+
+def test_every_base_type_is_a_python_control_plant() -> None:
+    from qpcoord.tracking import plant, step_plant
+
+    holonomic = plant(CATALOG["xavier"])
+    np.testing.assert_allclose(
+        step_plant(holonomic, np.zeros(3), np.array([0.3, -0.2, 0.5]), 2.0), [0.6, -0.4, 1.0]
+    )
+    unicycle = plant(CATALOG["scout2"])
+    x = step_plant(unicycle, np.zeros(3), np.array([0.5, 0.25]), 2.0)
+    np.testing.assert_allclose(x, unicycle_exact(np.zeros(3), 0.5, 0.25, 2.0), atol=1e-4)
