@@ -135,8 +135,7 @@ class ArmPart:
 
     def ee_deviation(self, q: Array) -> float:
         """Distance of the end effector at ``q`` from its start-goal segment."""
-        p = self.arm.positions(q)[self.arm.index(END_EFFECTOR)]
-        return distance_to_segment(p, *self.ee_segment)
+        return distance_to_segment(self.ee_position(q), *self.ee_segment)
 
     def goal_ranges(self, field: ObstacleField3D, d_r_m: float) -> Array:
         """Ranges toward what does not move: the goal configuration's clearance, at most d_r."""
