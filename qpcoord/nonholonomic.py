@@ -28,8 +28,9 @@ Each solver is built once per shape (models of the level, ``N``, obstacle slots)
 ``expand=True`` and parameters for everything that changes; a replan starts from the previous
 primal-dual solution shifted by the time elapsed (every constraint row's multiplier moves to
 the row of the same constraint that many knots later), with a small initial barrier, and is
-retried from a cold start if it does not converge in ``WARM_MAX_ITER`` iterations. IPOPT
-failure or timeout never raises: the caller keeps its last plan (or stops the robot) and counts
+retried from a cold start if it does not converge in ``WARM_MAX_ITER`` iterations. IPOPT is
+bounded by iterations only (``max_iter`` cold, ``WARM_MAX_ITER`` warm), never by CPU or wall
+time, so the plan does not depend on the machine's speed or load. IPOPT failure never raises: the caller keeps its last plan (or stops the robot) and counts
 the failure.
 """
 
@@ -65,7 +66,6 @@ class PlannerSettings:
     w_dv: float = 1.0
     w_dw: float = 0.1
     w_heading: float = 5.0
-    max_cpu_s: float = 1.0
     max_iter: int = 200
 
 
@@ -263,7 +263,6 @@ class LevelPlanner:
             "ipopt.print_level": 0,
             "ipopt.sb": "yes",
             "ipopt.max_iter": s.max_iter,
-            "ipopt.max_cpu_time": s.max_cpu_s,
             "ipopt.tol": 1e-6,
             "ipopt.acceptable_tol": 1e-4,
         }
