@@ -29,12 +29,13 @@ from pathlib import Path
 import numpy as np
 
 from qpcoord import load_scenario, solve
-from qpcoord.arm_chord import ArmChordParams, ArmForceUpdate, control_point_paths
-from qpcoord.chord import Chord, Modification
-from qpcoord.obstacles3d import ObstacleField3D
-from qpcoord.plots_arm import base_offset_m
-from qpcoord.qp.arm_update import ArmQpUpdate
+from qpcoord.chords.arm_forces import ArmChordParams, control_point_paths
+from qpcoord.chords.chord import Chord, Modification
+from qpcoord.output.plots_arm import base_offset_m
 from qpcoord.robots.manipulator import bullwinkle
+from qpcoord.updates.force import ArmForceUpdate
+from qpcoord.updates.qp.arm import ArmQpUpdate
+from qpcoord.world.obstacles3d import ObstacleField3D
 
 FIG10 = Path(__file__).resolve().parents[1] / "problems" / "paper" / "fig10_task_consistent.yaml"
 

@@ -19,7 +19,8 @@ import time
 
 import numpy as np
 
-from qpcoord.nonholonomic import LevelPlanner, Obstacles, PlannerSettings, reference_path
+from qpcoord.planning.nlp import LevelPlanner
+from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
 from qpcoord.robots.catalog import CATALOG
 
 H = 0.1

@@ -29,11 +29,12 @@ from pathlib import Path
 import numpy as np
 
 from qpcoord import coordinator, load_scenario
-from qpcoord.chord import Chord, Modification
-from qpcoord.forces import ChordParams, ForceUpdate, net_force
-from qpcoord.obstacles import ObstacleField
-from qpcoord.qp import QpSettings, QpUpdate
-from qpcoord.updates import make_update
+from qpcoord.chords.chord import Chord, Modification
+from qpcoord.chords.forces import ChordParams, net_force
+from qpcoord.updates.force import ForceUpdate
+from qpcoord.updates.qp import QpSettings, QpUpdate
+from qpcoord.updates.registry import make_update
+from qpcoord.world.obstacles import ObstacleField
 
 PARAMS = ChordParams(k_c=1.0, k_r=4.0, d_r_m=0.8, alpha=0.2, radius_m=0.3)
 TOL = 1e-6

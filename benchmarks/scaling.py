@@ -16,7 +16,7 @@ import argparse
 import numpy as np
 
 from qpcoord import solve
-from qpcoord.generate import scenario as generated
+from qpcoord.scenario.generate import scenario as generated
 
 SIZES = (2, 4, 8, 16, 32, 64)
 SIMULATED_S = 5.0

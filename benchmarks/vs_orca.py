@@ -6,7 +6,7 @@ every robot toward its goal at top speed (slowing for the last step) and avoids 
 without priorities and without qpcoord's 1.5 m/s^2 acceleration bound; qpcoord uses the
 generated priorities (1..N by index), with repulsion from present poses (the paper's) and from
 the other chords' way poses (``predicted``, ours). Generated robots keep d_r = 0.8 m between
-footprints at start and goal. Every metric comes from ``qpcoord.metrics.evaluate``, the
+footprints at start and goal. Every metric comes from ``qpcoord.results.metrics.evaluate``, the
 same planner-independent code for all three (clearance in continuous time, walls included).
 Compute per step is ORCA's ``do_step`` and qpcoord's chord updates of one sampling time.
 
@@ -23,10 +23,10 @@ from pathlib import Path
 import numpy as np
 
 from qpcoord import solve
-from qpcoord.generate import scenario as generated
-from qpcoord.metrics import Geometry, RunMetrics, evaluate
+from qpcoord.results.metrics import Geometry, RunMetrics, evaluate
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.scenario import Scenario
+from qpcoord.scenario.generate import scenario as generated
 
 ROOT = Path(__file__).resolve().parents[1]
 FAMILIES = ("circle", "crossing", "random")

@@ -6,9 +6,9 @@
 True
 """
 
-from qpcoord.coordinator import solve
 from qpcoord.errors import QpcoordError, ScenarioError, UnsupportedError
-from qpcoord.results import RunResult
+from qpcoord.results.run import RunResult
+from qpcoord.run.coordinator import solve
 from qpcoord.scenario import Scenario, load_scenario, parse_scenario
 
 __all__ = [

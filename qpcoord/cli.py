@@ -11,9 +11,9 @@ import sys
 from collections.abc import Sequence
 
 from qpcoord.errors import ScenarioError, UnsupportedError
-from qpcoord.generate import FAMILIES
 from qpcoord.robots.catalog import CATALOG
-from qpcoord.updates import UPDATES
+from qpcoord.scenario.generate import FAMILIES
+from qpcoord.updates.registry import UPDATES
 
 EXIT_OK, EXIT_FAILURE, EXIT_INVALID = 0, 1, 2
 
@@ -101,14 +101,14 @@ def _validate(files: Sequence[str]) -> int:
 
 
 def _run(files: list[str], out: str, updates: list[str] | None, plot: bool, animate: bool) -> int:
-    from qpcoord.batch import collect_files, run_batch
+    from qpcoord.batch.batch import collect_files, run_batch
 
     outcome = run_batch(collect_files(files), out, updates, plot=plot, animate=animate)
     return outcome.exit_code
 
 
 def _batch(args: argparse.Namespace) -> int:
-    from qpcoord.batch import collect_files, make_executor, run_batch
+    from qpcoord.batch.batch import collect_files, make_executor, run_batch
 
     files = collect_files(args.paths)
     executor = make_executor(args.workers, args.scheduler, args.dask_local)
@@ -138,7 +138,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command == "batch":
             return _batch(args)
         if args.command == "generate":
-            from qpcoord.generate import write
+            from qpcoord.scenario.generate import write
 
             path = write(
                 args.family,

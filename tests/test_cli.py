@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from qpcoord.cli import main
-from qpcoord.results import ROBOT_COLUMNS, RUN_COLUMNS
+from qpcoord.results.run import ROBOT_COLUMNS, RUN_COLUMNS
 from tests.conftest import PAPER, scenario_dict
 
 

@@ -20,61 +20,10 @@ Turn-rate and acceleration limits are conservative values for indoor operation a
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from enum import Enum
-from functools import cache
+from dataclasses import replace
 from pathlib import Path
 
-#: Bullwinkle's MJCF model: base joints and arm, control points as ``cp_*`` sites.
-BULLWINKLE_MJCF = Path(__file__).with_name("bullwinkle.xml")
-
-
-class Drive(str, Enum):
-    """How a base moves."""
-
-    HOLONOMIC = "holonomic"
-    DIFFERENTIAL = "differential"
-    SKID_STEER = "skid-steer"
-
-    @property
-    def is_nonholonomic(self) -> bool:
-        return self is not Drive.HOLONOMIC
-
-
-@dataclass(frozen=True)
-class RobotModel:
-    """A catalog robot: planar footprint (vertical cylinder) and drive limits.
-
-    Attributes:
-        name: catalog key.
-        drive: holonomic, differential or skid-steer.
-        radius_m: footprint disc radius; the base control point's share of the body.
-        height_m: height of the cylinder other robots' arm control points are checked against.
-        v_max_mps: top linear speed.
-        omega_max_radps: top turn rate (unused for holonomic bases).
-        a_max_mps2: linear acceleration bound.
-        alpha_max_radps2: angular acceleration bound.
-        track_m: distance B between left and right wheels (skid-steer and differential).
-        wheel_speed_max_mps: skid-steer wheel-speed bound, ``|v +- omega B/2| <= v_w``.
-        arm_dof: number of arm joints (0 for a bare base).
-        arm_speed_max_radps: bound on every arm joint's speed.
-        mjcf: the MJCF model of a manipulator (kinematics and control points), else ``None``.
-    """
-
-    name: str
-    drive: Drive
-    radius_m: float
-    height_m: float
-    v_max_mps: float
-    omega_max_radps: float
-    a_max_mps2: float
-    alpha_max_radps2: float
-    track_m: float = 0.0
-    wheel_speed_max_mps: float = float("inf")
-    arm_dof: int = 0
-    arm_speed_max_radps: float = 0.0
-    mjcf: Path | None = None
-
+from qpcoord.robots.model import BULLWINKLE_MJCF, MJCF_SUFFIX, Drive, RobotModel
 
 CATALOG: dict[str, RobotModel] = {
     "bullwinkle": RobotModel(
@@ -127,9 +76,6 @@ CATALOG: dict[str, RobotModel] = {
 }
 
 
-MJCF_SUFFIX = ".xml"
-
-
 def get_model(name: str) -> RobotModel:
     """A catalog model by name, or a user's manipulator by the path of its MJCF file.
 
@@ -139,7 +85,9 @@ def get_model(name: str) -> RobotModel:
     its base limits and height are Bullwinkle's. Raises ``KeyError`` for an unknown name.
     """
     if name.endswith(MJCF_SUFFIX):
-        return _mjcf_model(Path(name).resolve())
+        from qpcoord.robots.manipulator import mjcf_model
+
+        return mjcf_model(Path(name).resolve())
     try:
         return CATALOG[name]
     except KeyError:
@@ -147,28 +95,6 @@ def get_model(name: str) -> RobotModel:
         raise KeyError(
             f"unknown model {name!r} (known: {known}, or the path of an MJCF file)"
         ) from None
-
-
-@cache
-def _mjcf_model(path: Path) -> RobotModel:
-    from qpcoord.robots.manipulator import load_manipulator
-
-    if not path.is_file():
-        raise KeyError(f"no MJCF file {str(path)!r}")
-    try:
-        arm = load_manipulator(path)
-    except (ValueError, RuntimeError) as err:
-        raise KeyError(f"{path.name}: {str(err).splitlines()[0]}") from None
-    radius = {c.name: c.radius_m for c in arm.control_points}.get("cp_base")
-    if radius is None:
-        raise KeyError(f"{path.name}: no site named 'cp_base'")
-    return replace(
-        CATALOG["bullwinkle"],
-        name=path.stem,
-        radius_m=radius,
-        arm_dof=arm.arm_dof,
-        mjcf=path,
-    )
 
 
 def robot_model(name: str, drive: str | None = None) -> RobotModel:

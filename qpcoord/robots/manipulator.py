@@ -11,7 +11,7 @@ the same file (for mink), and the tests check that both agree.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
 
@@ -20,11 +20,10 @@ import numpy as np
 import pinocchio as pin
 
 from qpcoord.geometry import Array
-from qpcoord.robots.catalog import BULLWINKLE_MJCF, RobotModel
+from qpcoord.robots.model import BASE_DOF, BULLWINKLE_MJCF, RobotModel
 
 CONTROL_POINT_PREFIX = "cp_"
 END_EFFECTOR = "cp_ee"
-BASE_DOF = 3
 
 
 @dataclass(frozen=True)
@@ -110,3 +109,27 @@ def manipulator_for(model: RobotModel) -> Manipulator:
 def bullwinkle() -> Manipulator:
     """The catalog's Bullwinkle."""
     return load_manipulator(BULLWINKLE_MJCF)
+
+
+@cache
+def mjcf_model(path: Path) -> RobotModel:
+    """A user's manipulator as a :class:`RobotModel`: Bullwinkle's base, its own arm and
+    ``cp_base`` radius. Raises ``KeyError`` with a one-line reason."""
+    from qpcoord.robots.catalog import CATALOG
+
+    if not path.is_file():
+        raise KeyError(f"no MJCF file {str(path)!r}")
+    try:
+        arm = load_manipulator(path)
+    except (ValueError, RuntimeError) as err:
+        raise KeyError(f"{path.name}: {str(err).splitlines()[0]}") from None
+    radius = {c.name: c.radius_m for c in arm.control_points}.get("cp_base")
+    if radius is None:
+        raise KeyError(f"{path.name}: no site named 'cp_base'")
+    return replace(
+        CATALOG["bullwinkle"],
+        name=path.stem,
+        radius_m=radius,
+        arm_dof=arm.arm_dof,
+        mjcf=path,
+    )

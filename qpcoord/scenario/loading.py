@@ -15,7 +15,8 @@ from pydantic import ValidationError
 
 from qpcoord.errors import ScenarioError
 from qpcoord.geometry import polygon_area, polygon_distance
-from qpcoord.robots.catalog import MJCF_SUFFIX, get_model
+from qpcoord.robots.catalog import get_model
+from qpcoord.robots.model import MJCF_SUFFIX
 from qpcoord.scenario.schema import Pose, Robot, Scenario
 
 
@@ -110,7 +111,8 @@ def _check_pose(source: str, where: str, robot: Robot, pose: Pose) -> None:
         )
         raise ScenarioError(source, f"{where}.arm", reason)
     if pose.arm is not None:
-        from qpcoord.robots.manipulator import BASE_DOF, manipulator_for
+        from qpcoord.robots.manipulator import manipulator_for
+        from qpcoord.robots.model import BASE_DOF
 
         arm = manipulator_for(model)
         names = arm.joint_names[BASE_DOF:]

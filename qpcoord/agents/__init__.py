@@ -1,0 +1,1 @@
+"""qpcoord.agents.legacy."""

@@ -1,0 +1,140 @@
+"""A mobile manipulator in the parts application (paper Sect. 4, Fig. 11): base and arm apart.
+
+The base is planned and moved as any base of its drive (a :class:`~qpcoord.agents.planar.
+PlanarAgent`: its planar chord, then the level planner and the tracker for a nonholonomic
+base). The arm has a chord of its own in joint space whose base coordinates are, every sampling
+time, the *executed* base pose (frozen in the update: mink's ``DofFreezingTask``, or zero base
+torques in ``J^T f``), so the arm avoids obstacles around where the base really is; after the
+base has moved, the joints move along that chord on the executed base.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from qpcoord.agents.arm import ArmPart, make_arm_part
+from qpcoord.agents.planar import PlanarAgent, make_planar
+from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surroundings
+from qpcoord.agents.unified import arm_at_goal
+from qpcoord.chords.chord import Chord, Modification
+from qpcoord.geometry import Array
+from qpcoord.motion.arm import ArmState
+from qpcoord.motion.base import BaseState
+from qpcoord.planning.levels import PlanningRobot
+from qpcoord.robots.manipulator import manipulator_for
+from qpcoord.robots.model import RobotModel
+from qpcoord.scenario.schema import Method, Robot
+from qpcoord.updates.protocol import UpdateReport
+from qpcoord.world.static import StaticWorld
+
+
+@dataclass
+class PartsAgent:
+    """A base agent carrying an arm with its own joint-space chord."""
+
+    base: PlanarAgent
+    arm: ArmPart
+    method: Method
+    world: StaticWorld
+
+    @property
+    def name(self) -> str:
+        return self.base.name
+
+    @property
+    def priority(self) -> int:
+        return self.base.priority
+
+    @property
+    def model(self) -> RobotModel:
+        return self.base.model
+
+    @property
+    def state(self) -> BaseState:
+        return self.base.state
+
+    @property
+    def chord(self) -> Chord:
+        return self.base.chord
+
+    @property
+    def goal(self) -> Array:
+        return self.base.goal
+
+    @property
+    def base_chord(self) -> Array:
+        return self.base.base_chord
+
+    def _arm_chord(self) -> Chord:
+        assert self.arm.chord is not None
+        return self.arm.chord
+
+    def _q_on_base(self) -> Array:
+        s = self.base.state
+        return np.concatenate([[s.x_m, s.y_m, s.theta_rad], self.arm.state.q[3:]])
+
+    def reach_points(self) -> tuple[Array, float]:
+        return self.arm.reach_points(self._arm_chord())
+
+    def prepare(self) -> None:
+        chord, q_now = self._arm_chord(), self._q_on_base()
+        if chord.modification is Modification.FIRST:
+            chord.reanchor(q_now, self.method.reach)
+        else:
+            chord.mark_passed(q_now, self.method.reach)
+        chord.poses[:, :3] = q_now[:3]
+        self.base.prepare()
+
+    def update(self, near: Surroundings, iterations: int) -> UpdateReport:
+        arm = self.arm.update(self._arm_chord(), near, iterations)
+        base = self.base.update(near, iterations)
+        return UpdateReport(iterations, arm.failures + base.failures)
+
+    def needs_plan(self) -> bool:
+        return self.base.needs_plan()
+
+    def plan_request(self, horizon: Horizon) -> PlanningRobot:
+        return self.base.plan_request(horizon)
+
+    def command(self, t_s: float, dt_s: float) -> Command:
+        return self.base.command(t_s, dt_s)
+
+    def apply(self, command: Command, t_s: float, dt_s: float) -> None:
+        self.base.apply(command, t_s, dt_s)
+        q_now = self._q_on_base()
+        path = self._arm_chord().path_from(q_now)
+        path[:, :3] = q_now[:3]
+        self.arm.state = self.arm.drive.step(ArmState(q_now, self.arm.state.rate), path, dt_s)
+        self.arm.track_deviation(self.arm.state.q)
+
+    def settled(self, dt_s: float) -> bool:
+        return self.base.settled(dt_s) and arm_at_goal(self.arm, self.method.heading_tolerance)
+
+    def sample(self) -> Sample:
+        return Sample(self.base.sample().pose, self.arm.state.q[3:].copy(), self._q_on_base())
+
+    def outcome(self) -> AgentOutcome:
+        return AgentOutcome(
+            self.base.tracking_err_max_m, self.arm.ee_dev_max_m, self.arm.ee_plan_dev_max_m,
+            arm_at_goal(self.arm, self.method.heading_tolerance),
+        )  # fmt: skip
+
+    def arm_clearance(
+        self, poses: Array, joints: Array | None, others: Array, radii_m: Array, heights_m: Array
+    ) -> Array | None:
+        assert joints is not None
+        return self.arm.clearance_series(
+            poses, joints, others, radii_m, heights_m, self.world.field_3d()
+        )
+
+
+def make_parts(index: int, spec: Robot, model: RobotModel, update: str, method: Method,
+               world: StaticWorld) -> PartsAgent:  # fmt: skip
+    """A parts manipulator: its base as a planar agent of its drive, its arm apart."""
+    arm = make_arm_part(
+        spec, model, manipulator_for(model), method, update, world.field_3d(), parts=True
+    )
+    base = make_planar(index, spec, model, update, method, world)
+    return PartsAgent(base=base, arm=arm, method=method, world=world)

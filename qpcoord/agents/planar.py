@@ -1,0 +1,248 @@
+"""Bases whose chord is planar: a holonomic base that follows its chord, and a nonholonomic
+(differential-drive or skid-steer) base that executes time-indexed plans through its tracker.
+
+Both relax the same planar chord (Eq. 2, Eq. 3 against :func:`~qpcoord.agents.fields.planar_field`)
+and keep the same way-pose bookkeeping (paper Sect. 3); they differ in how they move:
+
+* :class:`HolonomicAgent` follows the chord within its speed and acceleration bounds
+  (:class:`~qpcoord.motion.base.HolonomicDrive`); the level planner predicts it by rolling that
+  drive out along the present chord;
+* :class:`TrackedAgent` tracks a plan with its LQR tracker and python-control plant
+  (:class:`~qpcoord.motion.tracked.TrackedBase`); the plan comes from the CasADi level NLP every
+  ``replan_every`` sampling times (``base_planner: casadi``) or from its chord as the look-ahead
+  law would follow it, every sampling time (``base_planner: chord``).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import partial
+
+import numpy as np
+
+from qpcoord.agents.fields import planar_field
+from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surroundings
+from qpcoord.chords.chord import Chord, Modification
+from qpcoord.chords.forces import ChordParams
+from qpcoord.geometry import Array, closest_on_segments, wrap_angle
+from qpcoord.motion.base import BaseState, HolonomicDrive, UnicycleDrive
+from qpcoord.motion.tracked import PASS_RADIUS_TRACKED_M, TrackedBase, rollout
+from qpcoord.planning.levels import PlanningRobot
+from qpcoord.robots.model import RobotModel
+from qpcoord.scenario.schema import Method, Robot
+from qpcoord.updates.protocol import ChordUpdate, UpdateReport
+from qpcoord.updates.registry import make_update
+from qpcoord.world.static import StaticWorld
+
+
+def distance_to_polyline(point: Array, path: Array) -> float:
+    """Distance of a point from a polyline (P, D)."""
+    if path.shape[0] < 2:
+        return float(np.linalg.norm(point - path[0]))
+    c = closest_on_segments(point[None], path[:-1], path[1:])[0]
+    return float(np.min(np.linalg.norm(c - point, axis=1)))
+
+
+def at_goal_pose(
+    state: BaseState, goal: Array, goal_heading_rad: float, model: RobotModel, method: Method,
+    dt_s: float,
+) -> bool:  # fmt: skip
+    """Within the goal and heading tolerances, and slower than one step of braking."""
+    return (
+        float(np.linalg.norm(state.position - goal)) <= method.goal_tolerance
+        and abs(float(wrap_angle(state.theta_rad - goal_heading_rad))) <= method.heading_tolerance
+        and abs(state.v_mps) <= model.a_max_mps2 * dt_s
+    )
+
+
+@dataclass
+class PlanarAgent(ABC):
+    """What every planar base shares: its chord, its update and its bookkeeping; subclasses
+    say how the base moves."""
+
+    index: int
+    name: str
+    priority: int
+    model: RobotModel
+    state: BaseState
+    chord: Chord
+    goal: Array
+    goal_heading_rad: float
+    params: ChordParams
+    updater: ChordUpdate
+    static_ranges_m: Array
+    method: Method
+    tracking_err_max_m: float = 0.0
+
+    @property
+    @abstractmethod
+    def pass_radius_m(self) -> float:
+        """Way poses this close count as passed."""
+
+    @abstractmethod
+    def needs_plan(self) -> bool: ...
+
+    @abstractmethod
+    def plan_request(self, horizon: Horizon) -> PlanningRobot: ...
+
+    @abstractmethod
+    def command(self, t_s: float, dt_s: float) -> Command: ...
+
+    @abstractmethod
+    def apply(self, command: Command, t_s: float, dt_s: float) -> None: ...
+
+    @property
+    def base_chord(self) -> Array:
+        return np.asarray(self.chord.poses[:, :2])
+
+    def reach_points(self) -> tuple[Array, float]:
+        return self.base_chord, self.model.radius_m
+
+    def _reach_m(self) -> float:
+        return max(self.method.reach, self.pass_radius_m)
+
+    def prepare(self) -> None:
+        if self.chord.modification is Modification.FIRST:
+            self.chord.reanchor(self.state.position, self._reach_m())
+
+    def update(self, near: Surroundings, iterations: int) -> UpdateReport:
+        field = planar_field(near, self.chord, self.goal, self.model.radius_m, self.static_ranges_m)
+        return self.updater.update(self.chord, field, self.params, iterations)
+
+    def _planning_robot(self, path: Array) -> PlanningRobot:
+        return PlanningRobot(
+            self.index, self.priority, self.model, self.state, path[:, :2], self.goal_heading_rad
+        )
+
+    def _moved(self, error_m: float) -> None:
+        """Bookkeeping after a motion: the tracking error, and the way poses passed."""
+        self.tracking_err_max_m = max(self.tracking_err_max_m, error_m)
+        if self.chord.modification is not Modification.FIRST:
+            self.chord.mark_passed(self.state.position, self._reach_m())
+
+    def settled(self, dt_s: float) -> bool:
+        return at_goal_pose(
+            self.state, self.goal, self.goal_heading_rad, self.model, self.method, dt_s
+        )
+
+    def sample(self) -> Sample:
+        s = self.state
+        return Sample(np.array([s.x_m, s.y_m, s.theta_rad]))
+
+    def outcome(self) -> AgentOutcome:
+        return AgentOutcome(self.tracking_err_max_m, np.nan, np.nan, True)
+
+    def arm_clearance(
+        self, poses: Array, joints: Array | None, others: Array, radii_m: Array, heights_m: Array
+    ) -> Array | None:
+        return None
+
+
+@dataclass
+class HolonomicAgent(PlanarAgent):
+    """A base that moves in any direction and follows its chord directly (Xavier)."""
+
+    drive: HolonomicDrive | None = None
+    _path: Array | None = None
+
+    @property
+    def pass_radius_m(self) -> float:
+        assert self.drive is not None
+        return self.drive.pass_radius_m
+
+    def needs_plan(self) -> bool:
+        return False
+
+    def plan_request(self, horizon: Horizon) -> PlanningRobot:
+        assert self.drive is not None
+        drive, state, heading = self.drive, self.state, self.goal_heading_rad
+        path = self.chord.path_from(state.position)
+        robot = self._planning_robot(path)
+        robot.predict = lambda: rollout(
+            drive, state, path, heading, horizon.t_s, horizon.dt_s, horizon.knots
+        ).states[:, :2]
+        return robot
+
+    def command(self, t_s: float, dt_s: float) -> Command:
+        assert self.drive is not None
+        self._path = self.chord.path_from(self.state.position)
+        return Command(self.drive.step(self.state, self._path, self.goal_heading_rad, dt_s))
+
+    def apply(self, command: Command, t_s: float, dt_s: float) -> None:
+        path = self._path if self._path is not None else self.chord.path_from(self.state.position)
+        self.state = command.state
+        self._moved(distance_to_polyline(self.state.position, path))
+
+
+@dataclass
+class TrackedAgent(PlanarAgent):
+    """A differential-drive or skid-steer base executing plans through its tracker."""
+
+    base: TrackedBase | None = None
+
+    @property
+    def pass_radius_m(self) -> float:
+        return PASS_RADIUS_TRACKED_M
+
+    def _base(self) -> TrackedBase:
+        assert self.base is not None
+        return self.base
+
+    def needs_plan(self) -> bool:
+        return self._base().plan is None
+
+    def plan_request(self, horizon: Horizon) -> PlanningRobot:
+        base = self._base()
+        path = self.chord.path_from(self.state.position)
+        robot = self._planning_robot(path)
+        if self.method.base_planner == "chord":
+            law = UnicycleDrive(self.model, self.method.goal_tolerance)
+            base.plan = rollout(
+                law, self.state, path, self.goal_heading_rad, horizon.t_s, horizon.dt_s,
+                horizon.knots,
+            )  # fmt: skip
+            robot.future = base.plan.positions(horizon.times_s)
+        elif horizon.renew:
+            robot.base = base
+        return robot
+
+    def command(self, t_s: float, dt_s: float) -> Command:
+        return Command(self._base().step(self.state, t_s, dt_s))
+
+    def apply(self, command: Command, t_s: float, dt_s: float) -> None:
+        self.state = command.state
+        self._moved(self._base().plan_error(self.state, t_s + dt_s))
+
+
+def make_planar(index: int, spec: Robot, model: RobotModel, update: str, method: Method,
+                world: StaticWorld) -> PlanarAgent:  # fmt: skip
+    """A planar base of the kind its drive asks for: tracked if nonholonomic, else holonomic."""
+    start = np.asarray(spec.start.base, float)
+    goal = np.asarray(spec.goal.base[:2], float)
+    build: Callable[..., PlanarAgent] = (
+        partial(TrackedAgent, base=TrackedBase(model))
+        if model.drive.is_nonholonomic
+        else partial(HolonomicAgent, drive=HolonomicDrive(model))
+    )
+    return build(
+        index=index,
+        name=spec.name,
+        priority=spec.priority,
+        model=model,
+        state=BaseState(float(start[0]), float(start[1]), float(wrap_angle(start[2]))),
+        chord=Chord.straight(start[:2], goal, method.way_poses, Modification(method.modification)),
+        goal=goal,
+        goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
+        params=ChordParams(
+            k_c=spec.k_c_base,
+            k_r=method.k_r,
+            d_r_m=method.d_r,
+            alpha=method.alpha,
+            radius_m=model.radius_m,
+        ),
+        updater=make_update(update, method),
+        static_ranges_m=world.goal_ranges(goal, model.radius_m, method.d_r),
+        method=method,
+    )

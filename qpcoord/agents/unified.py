@@ -1,0 +1,189 @@
+"""A mobile manipulator in the unified application (paper Sect. 4): one chord over its whole
+configuration ``q = (x, y, yaw, q_arm)``, relaxed by the arm's update against 3-D obstacles.
+
+On a holonomic base the configuration moves along the chord on straight configuration-space
+segments in the least time the bounds allow (:class:`~qpcoord.motion.arm.ManipulatorDrive`). On a
+nonholonomic base the chord is rolled out in time every ``replan_every`` sampling times
+(:func:`~qpcoord.motion.tracked.configuration_plan`); the tracker follows its base motion and the
+joints its arm motion, and ``ee_plan_dev_max_m`` measures how far the end effector gets from
+where that plan puts it -- what the unified application asks of a unicycle (paper Fig. 11).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from qpcoord.agents.arm import ArmPart, make_arm_part
+from qpcoord.agents.planar import at_goal_pose, distance_to_polyline
+from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surroundings
+from qpcoord.chords.chord import Chord, Modification
+from qpcoord.geometry import Array, wrap_angle
+from qpcoord.motion.arm import ArmState
+from qpcoord.motion.base import BaseState
+from qpcoord.motion.tracked import PASS_RADIUS_TRACKED_M, TrackedBase, configuration_plan
+from qpcoord.planning.levels import PlanningRobot
+from qpcoord.robots.manipulator import manipulator_for
+from qpcoord.robots.model import RobotModel
+from qpcoord.scenario.schema import Method, Robot
+from qpcoord.updates.protocol import UpdateReport
+from qpcoord.world.static import StaticWorld
+
+
+def base_state_after(old: Array, q: Array, dt_s: float) -> BaseState:
+    """The base state of a manipulator whose configuration moved from ``old`` to ``q``."""
+    vel = (q[:2] - old[:2]) / dt_s
+    return BaseState(
+        float(q[0]), float(q[1]), float(wrap_angle(q[2])), (float(vel[0]), float(vel[1])),
+        float(np.linalg.norm(vel)), float((q[2] - old[2]) / dt_s),
+    )  # fmt: skip
+
+
+def arm_at_goal(arm: ArmPart, tol_rad: float) -> bool:
+    return bool(np.all(np.abs(arm.state.q[3:] - arm.goal_q[3:]) <= tol_rad))
+
+
+@dataclass
+class UnifiedAgent:
+    """A manipulator planned as one configuration-space chord."""
+
+    index: int
+    name: str
+    priority: int
+    model: RobotModel
+    state: BaseState
+    chord: Chord
+    goal: Array
+    goal_heading_rad: float
+    arm: ArmPart
+    method: Method
+    world: StaticWorld
+    base: TrackedBase | None = None
+    tracking_err_max_m: float = 0.0
+    _path: Array | None = None
+
+    @property
+    def base_chord(self) -> Array:
+        return np.asarray(self.chord.poses[:, :2])
+
+    def _reach_m(self) -> float:
+        return max(self.method.reach, PASS_RADIUS_TRACKED_M)
+
+    def reach_points(self) -> tuple[Array, float]:
+        return self.arm.reach_points(self.chord)
+
+    def prepare(self) -> None:
+        if self.chord.modification is Modification.FIRST:
+            self.chord.reanchor(self.arm.state.q, self._reach_m())
+            self.arm.project_chord(self.chord)
+
+    def update(self, near: Surroundings, iterations: int) -> UpdateReport:
+        return self.arm.update(self.chord, near, iterations)
+
+    def needs_plan(self) -> bool:
+        return self.base is not None and self.base.plan is None
+
+    def plan_request(self, horizon: Horizon) -> PlanningRobot:
+        arm, path = self.arm, self.chord.path_from(self.arm.state.q)
+        robot = PlanningRobot(
+            self.index, self.priority, self.model, self.state, path[:, :2], self.goal_heading_rad
+        )
+        times, h, knots = horizon.times_s, horizon.dt_s, horizon.knots
+        if self.base is not None:
+            if horizon.renew or arm.joint_plan is None:
+                self.base.plan, arm.joint_plan = configuration_plan(
+                    arm.drive, arm.state, path, horizon.t_s, h, knots
+                )
+            assert self.base.plan is not None
+            robot.future = self.base.plan.positions(times)
+        else:
+            state, t0 = arm.state, horizon.t_s
+            robot.predict = lambda: configuration_plan(arm.drive, state, path, t0, h, knots)[
+                0
+            ].positions(times)
+        return robot
+
+    def command(self, t_s: float, dt_s: float) -> Command:
+        if self.base is not None:
+            return Command(self.base.step(self.state, t_s, dt_s))
+        self._path = self.chord.path_from(self.arm.state.q)
+        moved = self.arm.drive.step(self.arm.state, self._path, dt_s)
+        return Command(base_state_after(self.arm.state.q, moved.q, dt_s), moved.q, moved.rate)
+
+    def apply(self, command: Command, t_s: float, dt_s: float) -> None:
+        arm, old = self.arm, self.arm.state.q
+        self.state = command.state
+        if self.base is None:
+            assert command.q is not None and self._path is not None
+            arm.state = ArmState(command.q, command.rate)
+            error = distance_to_polyline(command.q[:2], self._path[:, :2])
+        else:
+            assert arm.joint_plan is not None
+            planned = arm.joint_plan.at(t_s + dt_s)
+            yaw = old[2] + float(wrap_angle(self.state.theta_rad - old[2]))
+            q = np.concatenate([[self.state.x_m, self.state.y_m, yaw], planned.q[3:]])
+            arm.state = ArmState(q, planned.rate)
+            arm.planned_q = planned.q
+            gap = float(np.linalg.norm(arm.ee_position(q) - arm.ee_position(planned.q)))
+            arm.ee_plan_dev_max_m = max(arm.ee_plan_dev_max_m, gap)
+            error = self.base.plan_error(self.state, t_s + dt_s)
+        arm.track_deviation(arm.state.q)
+        self.tracking_err_max_m = max(self.tracking_err_max_m, error)
+        if self.chord.modification is not Modification.FIRST:
+            self.chord.mark_passed(arm.state.q, self._reach_m())
+
+    def settled(self, dt_s: float) -> bool:
+        return at_goal_pose(
+            self.state, self.goal, self.goal_heading_rad, self.model, self.method, dt_s
+        ) and arm_at_goal(self.arm, self.method.heading_tolerance)
+
+    def _executed_q(self) -> Array:
+        s = self.state
+        return np.concatenate([[s.x_m, s.y_m, s.theta_rad], self.arm.state.q[3:]])
+
+    def sample(self) -> Sample:
+        s = self.state
+        planned = self.arm.planned_q if self.arm.planned_q is not None else self._executed_q()
+        return Sample(
+            np.array([s.x_m, s.y_m, s.theta_rad]), self.arm.state.q[3:].copy(), planned.copy()
+        )
+
+    def outcome(self) -> AgentOutcome:
+        return AgentOutcome(
+            self.tracking_err_max_m, self.arm.ee_dev_max_m, self.arm.ee_plan_dev_max_m,
+            arm_at_goal(self.arm, self.method.heading_tolerance),
+        )  # fmt: skip
+
+    def arm_clearance(
+        self, poses: Array, joints: Array | None, others: Array, radii_m: Array, heights_m: Array
+    ) -> Array | None:
+        assert joints is not None
+        return self.arm.clearance_series(
+            poses, joints, others, radii_m, heights_m, self.world.field_3d()
+        )
+
+
+def make_unified(index: int, spec: Robot, model: RobotModel, update: str, method: Method,
+                 world: StaticWorld) -> UnifiedAgent:  # fmt: skip
+    """A unified manipulator: tracked if its base is nonholonomic."""
+    arm = make_arm_part(
+        spec, model, manipulator_for(model), method, update, world.field_3d(), parts=False
+    )
+    start = spec.start.base
+    return UnifiedAgent(
+        index=index,
+        name=spec.name,
+        priority=spec.priority,
+        model=model,
+        state=BaseState(float(start[0]), float(start[1]), float(wrap_angle(start[2]))),
+        chord=Chord.straight(
+            arm.state.q, arm.goal_q, method.way_poses, Modification(method.modification)
+        ),
+        goal=np.asarray(spec.goal.base[:2], float),
+        goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
+        arm=arm,
+        method=method,
+        world=world,
+        base=TrackedBase(model) if model.drive.is_nonholonomic else None,
+    )

@@ -1,0 +1,90 @@
+r"""Motion of a mobile manipulator along its configuration-space chord (unified application).
+
+The robot pursues the polyline ``q, q^pursued, ..., q^(M+1)`` in configuration space
+``q = (x, y, yaw, q_arm)``. Every segment ``Δq`` is traversed in the least time the bounds allow,
+
+.. math::
+
+    \tau(\Delta q) = \max\left(\frac{|\Delta q_{xy}|}{v_{max}},
+    \frac{|\Delta q_{yaw}|}{\omega_{max}},
+    \max_k \frac{|\Delta q_{arm,k}|}{\dot q_{arm,max}}\right),
+
+so at full rate the base, the base's turn and every arm joint stay within their speed bounds and
+the configuration moves on the straight segment between way poses (a holonomic base: the
+nonholonomic case is planned apart, ``application: parts``). The rate ``σ`` (path time per real
+time, 1 at full speed) starts at rest, ramps up and brakes for the rest of the path within the
+base's acceleration bound: ``σ <= sqrt(2 a_max s) / v_max`` with ``s = v_max τ_rest``.
+
+When the scenario keeps the end effector on a line and the chord update is the QP, every
+executed configuration is projected onto that line (the way poses are on it; the straight
+interpolation between two of them is not, to second order), so the hard constraint holds along
+the executed motion, not only at the way poses.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from qpcoord.geometry import Array
+from qpcoord.robots.model import BASE_DOF, RobotModel
+
+
+@dataclass(frozen=True)
+class ArmState:
+    """Configuration ``q`` (n,) and the rate ``sigma`` of the previous step."""
+
+    q: Array
+    rate: float = 0.0
+
+
+def segment_times(model: RobotModel, path: Array) -> Array:
+    """Least traversal time of every segment of a configuration polyline (P, n): (P-1,)."""
+    dq = np.abs(np.diff(path, axis=0))
+    base = np.linalg.norm(dq[:, :2], axis=1) / model.v_max_mps
+    yaw = dq[:, 2] / model.omega_max_radps
+    arm = (
+        dq[:, BASE_DOF:].max(axis=1) / model.arm_speed_max_radps
+        if dq.shape[1] > BASE_DOF
+        else np.zeros(dq.shape[0])
+    )
+    return np.asarray(np.maximum(np.maximum(base, yaw), arm))
+
+
+def point_at_time(path: Array, times: Array, tau_s: float) -> Array:
+    """The configuration reached after path time ``tau_s`` along the polyline."""
+    cum = np.concatenate(([0.0], np.cumsum(times)))
+    if tau_s >= cum[-1]:
+        return np.asarray(path[-1], dtype=float)
+    k = int(np.searchsorted(cum, tau_s, side="right") - 1)
+    frac = (tau_s - cum[k]) / times[k] if times[k] > 0 else 1.0
+    return np.asarray(path[k] + frac * (path[k + 1] - path[k]))
+
+
+@dataclass(frozen=True)
+class ManipulatorDrive:
+    """Moves a manipulator along its configuration-space path within its speed bounds.
+
+    ``project`` (optional) maps a configuration onto the end-effector line.
+    """
+
+    model: RobotModel
+    lower: Array
+    upper: Array
+    project: Callable[[Array], Array] | None = None
+
+    def step(self, state: ArmState, path: Array, dt_s: float) -> ArmState:
+        times = segment_times(self.model, path)
+        rest_s = float(times.sum())
+        if rest_s <= 0.0:
+            return ArmState(np.asarray(path[-1], dtype=float), 0.0)
+        m = self.model
+        brake = np.sqrt(2.0 * m.a_max_mps2 * m.v_max_mps * rest_s) / m.v_max_mps
+        ramp = m.a_max_mps2 * dt_s / m.v_max_mps
+        rate = float(min(1.0, brake, state.rate + ramp, rest_s / dt_s))
+        q = point_at_time(path, times, rate * dt_s)
+        if self.project is not None:
+            q = self.project(q)
+        return ArmState(np.clip(q, self.lower, self.upper), rate)

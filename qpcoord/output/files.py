@@ -1,0 +1,148 @@
+"""Files of a run and of a batch: the run folder, the tables; every one written atomically.
+
+A run's folder is filled under a temporary name and renamed into place, and tables are written
+to a temporary file and renamed, so a reader never sees half of one.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from qpcoord.geometry import Array
+from qpcoord.results.run import ROBOT_COLUMNS, RUN_COLUMNS, RunResult
+
+
+def save_run(
+    result: RunResult, out_dir: str | Path, *, plot: bool = True, animate: bool = False
+) -> Path:
+    """Write ``<out_dir>/<scenario>/<update>/`` atomically and return that folder."""
+    final = Path(out_dir) / result.scenario.name / result.update
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{result.update}-", dir=final.parent))
+    try:
+        arrays: dict[str, Array] = {
+            "time_s": result.times_s,
+            "poses": result.poses,
+            "chord_time_s": result.chord_times_s,
+            "chords": result.chords,
+            "cycle_ms": result.cycle_ms,
+            "robots": np.array(result.robot_names),
+            **{f"arm_joints_{name}": q for name, q in result.arm_joints.items()},
+            **{f"planned_{name}": q for name, q in result.planned_configurations.items()},
+        }
+        np.savez_compressed(tmp / "trajectory.npz", allow_pickle=False, **arrays)
+        summary = {
+            "run": result.run_row(),
+            "robots": result.robot_rows(),
+            "scenario": result.scenario.model_dump(),
+        }
+        (tmp / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
+        if plot:
+            import matplotlib.pyplot as plt
+
+            plt.close(result.plot(tmp / "paths.png"))
+            if result.arm_joints:
+                from qpcoord.output.plots_arm import plot_arm_views, plot_plan_vs_executed
+
+                for robot in result.arm_joints:
+                    fig = plot_arm_views(result, robot)
+                    fig.savefig(tmp / f"arm_views_{robot}.png", dpi=110)
+                    plt.close(fig)
+                    fig = plot_plan_vs_executed(result, robot)
+                    fig.savefig(tmp / f"plan_vs_executed_{robot}.png", dpi=110)
+                    plt.close(fig)
+        if animate:
+            from qpcoord.output.plots_paths import animate as make_gif
+
+            make_gif(result, tmp / "motion.gif")
+        if final.exists():
+            shutil.rmtree(final)
+        os.replace(tmp, final)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return final
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, np.generic):
+        return _jsonable(value.item())
+    return value
+
+
+def format_cell(value: Any) -> str:
+    """Table cell text: fixed decimals for floats, empty for NaN."""
+    if isinstance(value, bool | np.bool_):
+        return "yes" if value else "no"
+    if isinstance(value, float | np.floating):
+        value = float(value)
+        if math.isnan(value):
+            return ""
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        if abs(value) >= 1e4:
+            return f"{value:.4g}"
+        if 0.0 < abs(value) < 1e-3:
+            return f"{value:.2e}"
+        return f"{value:.4f}".rstrip("0").rstrip(".") or "0"
+    return str(value)
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def csv_text(rows: list[dict[str, Any]], columns: tuple[str, ...]) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(columns)
+    for row in rows:
+        writer.writerow([format_cell(row.get(c, "")) for c in columns])
+    return buf.getvalue()
+
+
+def markdown_text(rows: list[dict[str, Any]], columns: tuple[str, ...]) -> str:
+    lines = ["| " + " | ".join(columns) + " |", "|" + "|".join("---" for _ in columns) + "|"]
+    for row in rows:
+        lines.append("| " + " | ".join(format_cell(row.get(c, "")) for c in columns) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_tables(
+    out_dir: str | Path, run_rows: list[dict[str, Any]], robot_rows: list[dict[str, Any]]
+) -> None:
+    """``runs.csv``, ``runs.md`` and ``robots.csv`` in ``out_dir``, sorted by scenario, update."""
+    out = Path(out_dir)
+
+    def key(r: dict[str, Any]) -> tuple[str, str, str]:
+        return (str(r["scenario"]), str(r["update"]), str(r.get("robot", "")))
+
+    runs = sorted(run_rows, key=key)
+    robots = sorted(robot_rows, key=key)
+    _atomic_write(out / "runs.csv", csv_text(runs, RUN_COLUMNS))
+    _atomic_write(out / "runs.md", markdown_text(runs, RUN_COLUMNS))
+    _atomic_write(out / "robots.csv", csv_text(robots, ROBOT_COLUMNS))

@@ -1,0 +1,166 @@
+"""Receding-horizon planning of every priority level's nonholonomic bases, highest level first.
+
+At a replanning time, each level's ``casadi`` bases get one NLP (:class:`LevelPlanner`, built
+once per level and kept): their references are their chords' remaining paths timed at a nominal
+speed; their obstacles are the static ones and the time-indexed futures of every robot of a
+higher level (the plans just made for them, or the predictions of robots that follow chords)
+and of same-level robots outside the NLP. Lower levels then see the new plans. A level whose NLP
+fails keeps its robots' previous plans while they last, else stops them, and counts a failure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from qpcoord.geometry import Array, first_point_beyond
+from qpcoord.motion.base import BaseState
+from qpcoord.motion.plan import Plan
+from qpcoord.motion.tracked import TrackedBase
+from qpcoord.planning.problem import Obstacles, PlannerSettings, polygon_samples, reference_path
+from qpcoord.robots.model import RobotModel
+from qpcoord.world.static import StaticWorld
+
+if TYPE_CHECKING:
+    from qpcoord.planning.nlp import LevelPlanner
+
+#: The reference path starts where the chord leaves this circle around the base (m): way poses
+#: crowded or folded back within it (a chord pushed onto the robot) are not worth reversing to.
+FOLD_RADIUS_M = 0.25
+
+
+def unfolded(path: Array, radius_m: float = FOLD_RADIUS_M) -> Array:
+    """``path`` (from the base) with its part inside the circle of ``radius_m`` around the base
+    replaced by the straight run to where the path leaves that circle."""
+    centre = path[0]
+    outside = np.nonzero(np.linalg.norm(path - centre, axis=1) >= radius_m)[0]
+    if outside.size == 0:
+        return np.vstack([path[:1], path[-1:]])
+    k = int(outside[0])
+    exit_point = first_point_beyond(path[k - 1 :], centre, radius_m)
+    return np.vstack([path[:1], exit_point[None], path[k:]])
+
+
+@dataclass
+class PlanningRobot:
+    """What the planner needs of one robot at a replanning time.
+
+    ``base`` is set for the bases the NLP plans; ``future`` (N+1, 2) for the others (their
+    predicted positions), and is filled in for planned ones once their level is solved. A robot
+    that is cheap to keep but costly to predict gives ``predict`` instead, called only when a
+    level needs it as an obstacle.
+    """
+
+    index: int
+    priority: int
+    model: RobotModel
+    state: BaseState
+    path: Array
+    goal_heading_rad: float
+    base: TrackedBase | None = None
+    future: Array | None = None
+    predict: Callable[[], Array] | None = None
+
+    def predicted(self) -> Array | None:
+        """Its future positions, predicted on first use."""
+        if self.future is None and self.predict is not None:
+            self.future = self.predict()
+        return self.future
+
+
+@dataclass
+class LevelPlanners:
+    """One :class:`LevelPlanner` per priority level, built on first use."""
+
+    step_s: float
+    bounds: Array
+    settings: PlannerSettings
+    planners: dict[tuple[int, tuple[str, ...]], LevelPlanner] = field(default_factory=dict)
+
+    def get(self, level: int, models: tuple[RobotModel, ...]) -> LevelPlanner:
+        key = (level, tuple(m.name for m in models))
+        if key not in self.planners:
+            from qpcoord.planning.nlp import LevelPlanner  # CasADi, only when a level is planned
+
+            self.planners[key] = LevelPlanner(models, self.step_s, self.bounds, self.settings)
+        return self.planners[key]
+
+
+def replan(
+    robots: list[PlanningRobot],
+    static: Obstacles,
+    t_s: float,
+    planners: LevelPlanners,
+    goal_tolerance_m: float,
+) -> int:
+    """New plans for every level's planned bases, in priority order; returns the failures."""
+    s = planners.settings
+    N, h = s.knots, planners.step_s
+    times: Array = t_s + h * np.arange(N + 1, dtype=float)
+    failures = 0
+    for level in sorted({r.priority for r in robots}):
+        mine = [r for r in robots if r.priority == level and r.base is not None]
+        if not mine:
+            continue
+        futures = [
+            (future, r.model.radius_m)
+            for r in robots
+            if (r.priority < level or (r.priority == level and r.base is None))
+            and (future := r.predicted()) is not None
+        ]
+        obstacles = Obstacles(
+            np.concatenate([static.paths, *[f[None] for f, _ in futures]]),
+            np.concatenate([static.radii_m, [radius for _, radius in futures]]),
+        )
+        refs = np.stack(
+            [
+                reference_path(unfolded(r.path), s.nominal_speed_fraction * r.model.v_max_mps, h, N)
+                for r in mine
+            ]
+        )
+        states = np.array([[r.state.x_m, r.state.y_m, r.state.theta_rad] for r in mine])
+        controls = np.array([[r.state.v_mps, r.state.omega_radps] for r in mine])
+        goal_in_reach = np.array(
+            [
+                np.linalg.norm(ref[-1] - r.path[-1]) <= goal_tolerance_m
+                for ref, r in zip(refs, mine, strict=True)
+            ]
+        )
+        # Goal headings continued from the present heading (the NLP's angle is unwrapped).
+        headings = np.array(
+            [
+                r.state.theta_rad
+                + float(np.angle(np.exp(1j * (r.goal_heading_rad - r.state.theta_rad))))
+                for r in mine
+            ]
+        )
+        planner = planners.get(level, tuple(r.model for r in mine))
+        plans, _ = planner.solve(t_s, states, controls, refs, headings, goal_in_reach, obstacles)
+        if plans is None:
+            failures += 1
+        for k, r in enumerate(mine):
+            assert r.base is not None
+            if plans is not None:
+                r.base.plan = plans[k]
+            elif r.base.plan is None or r.base.plan.t_end_s < t_s + h:
+                r.base.plan = Plan.standing(t_s, h, states[k], N)
+            r.future = r.base.plan.positions(times)
+    return failures
+
+
+def static_planning_obstacles(world: StaticWorld, knots: int) -> Obstacles:
+    """Static discs, and samples of polygon boundaries, as obstacle slots that stand still."""
+    spacing = PlannerSettings().polygon_spacing_m
+    centres: list[Array] = list(world.circle_centres)
+    radii: list[float] = [float(r) for r in world.circle_radii_m]
+    for polygon in world.polygons:
+        for point in polygon_samples(polygon, spacing):
+            centres.append(point)
+            radii.append(spacing / 2.0)
+    if not centres:
+        return Obstacles.empty(knots)
+    paths = np.repeat(np.array(centres)[:, None, :], knots + 1, axis=1)
+    return Obstacles(paths, np.array(radii))

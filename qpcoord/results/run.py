@@ -1,0 +1,107 @@
+"""Results: the ``RunResult`` of one run, its files, and the batch tables.
+
+Files are written atomically: a run's folder is filled under a temporary name and renamed into
+place, and tables are written to a temporary file and renamed, so a reader never sees half of
+one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from qpcoord.geometry import Array
+from qpcoord.results.metrics import RobotMetrics, RunMetrics
+from qpcoord.scenario.schema import Scenario
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+RUN_COLUMNS = (
+    "scenario", "update", "success", "collisions", "min_clearance_m", "makespan_s",
+    "path_ratio_mean", "path_ratio_max", "jerk_mean", "ee_line_dev_max_m", "cycle_ms_median",
+    "cycle_ms_p95", "solver_failures", "wall_s", "error",
+)  # fmt: skip
+ROBOT_COLUMNS = (
+    "scenario", "update", "robot", "model", "priority", "reached", "time_to_goal_s",
+    "path_length_m", "path_ratio", "min_clearance_m", "jerk", "ee_line_dev_max_m",
+    "tracking_err_max_m", "ee_plan_dev_max_m",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Everything one run produced.
+
+    Attributes:
+        times_s: (T,) sample times.
+        poses: (T, R, 3) base poses ``x, y, theta`` of every robot, in scenario order.
+        chord_times_s: (S,) times of the chord snapshots.
+        chords: (S, R, M+2, 2) chord snapshots.
+        cycle_ms: (T-1,) compute time of the chord updates of each sampling time.
+        arm_joints: per manipulator (by robot name), its arm joints at every sample (T, n).
+        planned_configurations: per manipulator, the configuration its plan had for every
+            sample (T, 3 + n); the executed one where the robot follows its chord itself.
+    """
+
+    scenario: Scenario
+    update: str
+    times_s: Array
+    poses: Array
+    chord_times_s: Array
+    chords: Array
+    cycle_ms: Array
+    solver_failures: int
+    metrics: RunMetrics
+    robot_metrics: list[RobotMetrics]
+    wall_s: float
+    arm_joints: dict[str, Array] = field(default_factory=dict)
+    planned_configurations: dict[str, Array] = field(default_factory=dict)
+
+    @property
+    def robot_names(self) -> list[str]:
+        return [r.name for r in self.scenario.robots]
+
+    def trajectory(self, robot: str) -> Array:
+        """(T, 3) poses of one robot."""
+        return np.asarray(self.poses[:, self.robot_names.index(robot)])
+
+    def configurations(self, robot: str) -> Array:
+        """(T, 3 + n) base poses and arm joints of a manipulator."""
+        return np.hstack([self.trajectory(robot), self.arm_joints[robot]])
+
+    def run_row(self) -> dict[str, Any]:
+        cyc = self.cycle_ms if self.cycle_ms.size else np.array([np.nan])
+        return {
+            "scenario": self.scenario.name,
+            "update": self.update,
+            **asdict(self.metrics),
+            "cycle_ms_median": float(np.median(cyc)),
+            "cycle_ms_p95": float(np.percentile(cyc, 95)),
+            "solver_failures": self.solver_failures,
+            "wall_s": self.wall_s,
+            "error": "",
+        }
+
+    def robot_rows(self) -> list[dict[str, Any]]:
+        rows = []
+        for spec, rm in zip(self.scenario.robots, self.robot_metrics, strict=True):
+            row = asdict(rm)
+            row["robot"] = row.pop("name")
+            rows.append(
+                {"scenario": self.scenario.name, "update": self.update, "model": spec.model,
+                 "priority": spec.priority, **row}
+            )  # fmt: skip
+        return rows
+
+    def plot(self, path: str | Path | None = None) -> Figure:
+        """The paper-style figure of the paths; saved to ``path`` when given."""
+        from qpcoord.output.plots_paths import plot_paths
+
+        fig = plot_paths(self)
+        if path is not None:
+            fig.savefig(path, dpi=120)
+        return fig

@@ -1,0 +1,94 @@
+"""One run: the paper's procedure, sampling time by sampling time (docs/design.md "One run").
+
+Every sampling time ``dt``:
+
+1. every robot does its way-pose bookkeeping (paper Sect. 3) and then, highest priority first,
+   relaxes its chord ``iterations`` times against what it must avoid (Eq. 2, Eq. 3;
+   :mod:`qpcoord.run.neighbours`);
+2. bases that execute plans get them (:mod:`qpcoord.planning.levels`): the CasADi level
+   planner every ``replan_every`` sampling times, highest level first;
+3. every robot gives its nominal command for the sampling time and then executes it.
+
+The run ends when every robot has settled at its goal, or at the time limit. Robot kinds differ
+only behind :class:`~qpcoord.agents.protocol.Agent`; this loop never asks what a robot is.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from qpcoord.agents.factory import make_agents
+from qpcoord.agents.protocol import Horizon
+from qpcoord.errors import RunTimeout
+from qpcoord.planning.levels import LevelPlanners, replan, static_planning_obstacles
+from qpcoord.planning.problem import PlannerSettings
+from qpcoord.results.run import RunResult
+from qpcoord.run.neighbours import NeighbourIndex, Snapshot
+from qpcoord.run.recorder import Recorder
+from qpcoord.scenario.schema import Scenario
+from qpcoord.world.static import StaticWorld
+
+
+def solve(
+    scenario: Scenario,
+    update: str | None = None,
+    *,
+    timeout_s: float | None = None,
+    spatial_index: bool = True,
+) -> RunResult:
+    """Run a scenario with the ``force`` or ``qp`` chord update (default: the scenario's).
+
+    ``timeout_s`` bounds the wall-clock time; a run that exceeds it raises :class:`RunTimeout`
+    (it never changes a result). ``spatial_index=False`` hands every robot to every update
+    (for benchmarks: same result).
+    """
+    wall_start = time.perf_counter()
+    m, dt = scenario.method, scenario.time.dt
+    update = update or m.update
+    iterations = m.iterations_for(update)
+    world = StaticWorld.from_spec(scenario.world)
+    world_3d = world.field_3d()
+    agents = make_agents(scenario, update, world)
+    order = sorted(range(len(agents)), key=lambda i: agents[i].priority)
+    planners = LevelPlanners(dt, world.bounds, PlannerSettings(knots=m.plan_knots))
+    static_obstacles = static_planning_obstacles(world, m.plan_knots)
+    # How far a way pose can move in this sampling time's updates: exact for the QP (its
+    # trust region); the force step alpha |ef + rf| stays below it but deep inside obstacles.
+    travel = iterations * m.trust_region * np.sqrt(2.0)
+    recorder = Recorder(agents)
+    recorder.record(0.0)
+    recorder.snapshot(0.0)
+    failures = 0
+
+    for step in range(1, int(np.ceil(scenario.time.limit / dt - 1e-9)) + 1):
+        t = (step - 1) * dt
+        if timeout_s is not None and time.perf_counter() - wall_start > timeout_s:
+            raise RunTimeout(f"timed out after {timeout_s:g} s at t = {t:.1f} s")
+        snapshot = Snapshot.take(agents, dt)
+        cycle_start = time.perf_counter()
+        for a in agents:
+            a.prepare()
+        index = NeighbourIndex(
+            agents, snapshot, world, world_3d, m.repulsion, m.d_r, travel, spatial_index
+        )
+        for i in order:
+            failures += agents[i].update(index.around(i), iterations).failures
+        renew = (step - 1) % m.replan_every == 0 or any(a.needs_plan() for a in agents)
+        horizon = Horizon(t, dt, m.plan_knots, renew)
+        requests = [a.plan_request(horizon) for a in agents]
+        failures += replan(requests, static_obstacles, t, planners, m.goal_tolerance)
+        recorder.cycle_ms.append((time.perf_counter() - cycle_start) * 1e3)
+
+        commands = [a.command(t, dt) for a in agents]
+        for a, command in zip(agents, commands, strict=True):
+            a.apply(command, t, dt)
+
+        recorder.record(step * dt)
+        done = all(a.settled(dt) for a in agents)
+        if step % m.snapshot_every == 0 or done:
+            recorder.snapshot(step * dt)
+        if done:
+            break
+    return recorder.result(scenario, update, world, failures, time.perf_counter() - wall_start)

@@ -1,0 +1,110 @@
+"""What a run records -- every sample, chord snapshots, cycle times -- and its result.
+
+The metrics are computed afterwards from the executed trajectories only
+(:func:`qpcoord.results.metrics.evaluate`), by code that does not trust the planner.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from qpcoord.agents.protocol import Agent
+from qpcoord.geometry import Array
+from qpcoord.results.metrics import Geometry, evaluate
+from qpcoord.results.run import RunResult
+from qpcoord.scenario.schema import Scenario
+from qpcoord.world.static import StaticWorld
+
+
+@dataclass
+class Recorder:
+    """Samples of every robot, in scenario order."""
+
+    agents: Sequence[Agent]
+    times: list[float] = field(default_factory=list)
+    poses: list[Array] = field(default_factory=list)
+    joints: dict[str, list[Array]] = field(default_factory=dict)
+    planned: dict[str, list[Array]] = field(default_factory=dict)
+    snap_times: list[float] = field(default_factory=list)
+    snaps: list[Array] = field(default_factory=list)
+    cycle_ms: list[float] = field(default_factory=list)
+
+    def record(self, t_s: float) -> None:
+        samples = [a.sample() for a in self.agents]
+        self.times.append(t_s)
+        self.poses.append(np.stack([s.pose for s in samples]))
+        for a, s in zip(self.agents, samples, strict=True):
+            if s.joints is not None and s.planned is not None:
+                self.joints.setdefault(a.name, []).append(s.joints)
+                self.planned.setdefault(a.name, []).append(s.planned)
+
+    def snapshot(self, t_s: float) -> None:
+        self.snap_times.append(t_s)
+        self.snaps.append(np.stack([a.base_chord.copy() for a in self.agents]))
+
+    def _arm_clearance(self, poses: Array, joints: dict[str, Array]) -> Array | None:
+        """Sampled clearance (T, R) of every manipulator's arm points; inf for bare bases."""
+        R = len(self.agents)
+        radii = np.array([a.model.radius_m for a in self.agents])
+        heights = np.array([a.model.height_m for a in self.agents])
+        out = np.full((poses.shape[0], R), np.inf)
+        found = False
+        for i, a in enumerate(self.agents):
+            others = np.array([j for j in range(R) if j != i], dtype=int)
+            series = a.arm_clearance(
+                poses[:, i], joints.get(a.name), poses[:, others, :2], radii[others],
+                heights[others],
+            )  # fmt: skip
+            if series is not None:
+                out[:, i], found = series, True
+        return out if found else None
+
+    def result(
+        self, scenario: Scenario, update: str, world: StaticWorld, failures: int, wall_s: float
+    ) -> RunResult:
+        m = scenario.method
+        times = np.asarray(self.times)
+        poses = np.stack(self.poses)
+        joints = {name: np.stack(q) for name, q in self.joints.items()}
+        outcomes = [a.outcome() for a in self.agents]
+        geometry = Geometry(
+            radii_m=np.array([a.model.radius_m for a in self.agents]),
+            circles=tuple(
+                (world.circle_centres[k], float(world.circle_radii_m[k]))
+                for k in range(world.circle_radii_m.shape[0])
+            ),
+            polygons=world.polygons,
+            bounds=world.bounds,
+        )
+        run_metrics, robot_metrics = evaluate(
+            names=[a.name for a in self.agents],
+            times=times,
+            positions=poses[:, :, :2],
+            starts=np.array([r.start.base[:2] for r in scenario.robots], float),
+            goals=np.array([a.goal for a in self.agents]),
+            geometry=geometry,
+            goal_tolerance_m=m.goal_tolerance,
+            tracking_err_max_m=np.array([o.tracking_err_max_m for o in outcomes]),
+            ee_line_dev_max_m=np.array([o.ee_line_dev_max_m for o in outcomes]),
+            arm_clearance_m=self._arm_clearance(poses, joints),
+            arm_at_goal=np.array([o.arm_at_goal for o in outcomes]),
+            ee_plan_dev_max_m=np.array([o.ee_plan_dev_max_m for o in outcomes]),
+        )
+        return RunResult(
+            scenario=scenario,
+            update=update,
+            times_s=times,
+            poses=poses,
+            chord_times_s=np.asarray(self.snap_times),
+            chords=np.stack(self.snaps),
+            arm_joints=joints,
+            planned_configurations={n: np.stack(q) for n, q in self.planned.items()},
+            cycle_ms=np.asarray(self.cycle_ms),
+            solver_failures=failures,
+            metrics=run_metrics,
+            robot_metrics=robot_metrics,
+            wall_s=wall_s,
+        )

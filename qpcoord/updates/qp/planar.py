@@ -1,0 +1,57 @@
+"""The ``qp`` chord update: build the chord QP, solve it, apply the step -- or fall back.
+
+Fallback: when a QP is not solved (infeasible hard clearance, iteration cap, numerical trouble)
+the iteration takes the force step ``alpha (ef + rf)`` instead and counts one solver failure.
+The force step is the QP's large-damping limit and is always defined, so the chord keeps
+relaxing toward the same fixed points and the run goes on; keeping the chord unchanged instead
+would leave a robot with a stale plan exactly when its surroundings are hardest.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from qpcoord.chords.chord import Chord
+from qpcoord.chords.forces import ChordParams, net_force
+from qpcoord.updates.protocol import UpdateReport
+from qpcoord.updates.qp.chord_qp import ChordQp, QpSettings
+from qpcoord.updates.qp.solvers import QpBackend, make_backend
+from qpcoord.world.obstacles import ObstacleField
+
+
+class QpUpdate:
+    """Relaxes a chord by QP steps; one instance per robot (it keeps the warm solver)."""
+
+    name = "qp"
+
+    def __init__(self, settings: QpSettings | None = None, solver: str = "osqp") -> None:
+        self.settings = settings or QpSettings()
+        self.backend: QpBackend = make_backend(solver)
+        self._qp: ChordQp | None = None
+        #: Wall time of every QP iteration (build, solve, apply), for benchmarks.
+        self.iteration_s: list[float] = []
+
+    def _problem(self, chord: Chord, field: ObstacleField, params: ChordParams) -> ChordQp:
+        qp = self._qp
+        if qp is None or qp.M != chord.way_poses or qp.K != field.count or qp.params != params:
+            qp = self._qp = ChordQp(chord.way_poses, field.count, params, self.settings)
+        return qp
+
+    def update(
+        self, chord: Chord, field: ObstacleField, params: ChordParams, iterations: int
+    ) -> UpdateReport:
+        failures = 0
+        qp = self._problem(chord, field, params)
+        for _ in range(iterations):
+            start = time.perf_counter()
+            result = self.backend.solve(qp, qp.build(chord, field))
+            if result.found and result.x is not None:
+                step = qp.step(result.x)
+            else:
+                failures += 1
+                step = params.alpha * net_force(chord, field, params)
+            chord.poses[1:-1] += np.where(chord.movable()[1:-1, None], step, 0.0)
+            self.iteration_s.append(time.perf_counter() - start)
+        return UpdateReport(iterations=iterations, failures=failures)

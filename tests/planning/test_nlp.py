@@ -1,0 +1,172 @@
+"""The CasADi base planner and the python-control tracker (paper Sect. 4, Fig. 11)."""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import pytest
+
+from qpcoord import RunResult, load_scenario, solve
+from qpcoord.motion.tracking import UnicycleTracker, closed_loop_response, tracking_error
+from qpcoord.planning.nlp import LevelPlanner
+from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
+from qpcoord.results.metrics import pair_clearance
+from qpcoord.robots.catalog import CATALOG
+from qpcoord.scenario import parse_scenario
+from tests.conftest import PAPER, scenario_dict
+
+BOUNDS = np.array([-5.0, -5.0, 5.0, 5.0])
+H = 0.1
+N = 30
+
+
+def unicycle_exact(x: np.ndarray, v: float, w: float, h: float) -> np.ndarray:
+    """The unicycle's closed-form motion over ``h`` with constant ``(v, w)`` (not CasADi's)."""
+    if abs(w) < 1e-12:
+        return x + np.array([v * h * np.cos(x[2]), v * h * np.sin(x[2]), 0.0])
+    th = x[2] + w * h
+    return np.array(
+        [x[0] + v / w * (np.sin(th) - np.sin(x[2])), x[1] - v / w * (np.cos(th) - np.cos(x[2])), th]
+    )
+
+
+def crossing_plans() -> tuple[list, Obstacles, tuple]:
+    """Two skid-steer and differential bases of one level crossing, one moving obstacle."""
+    models = (CATALOG["bullwinkle"], CATALOG["scout2"])
+    planner = LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=N, obstacle_slots=2))
+    starts = np.array([[-1.5, 0.0, 0.0], [0.0, -1.5, np.pi / 2]])
+    goals = [np.array([2.0, 0.0]), np.array([0.0, 2.0])]
+    refs = np.stack(
+        [
+            reference_path(np.stack([s[:2], g]), 0.8 * m.v_max_mps, H, N)
+            for s, g, m in zip(starts, goals, models, strict=True)
+        ]
+    )
+    # A higher-priority robot crossing the same area diagonally.
+    obstacle = Obstacles(np.linspace([1.0, -1.0], [-1.0, 1.0], N + 1)[None], np.array([0.3]))
+    plans, stats = planner.solve(
+        0.0, starts, np.zeros((2, 2)), refs, np.zeros(2), np.zeros(2), obstacle
+    )
+    assert plans is not None, stats
+    return plans, obstacle, models
+
+
+def test_plans_obey_the_unicycle_and_every_bound() -> None:
+    plans, _, models = crossing_plans()
+    for plan, m in zip(plans, models, strict=True):
+        for k in range(N):
+            v, w = plan.inputs[k]
+            np.testing.assert_allclose(
+                unicycle_exact(plan.states[k], v, w, H), plan.states[k + 1], atol=1e-5
+            )
+        v, w = plan.inputs[:, 0], plan.inputs[:, 1]
+        tol = 1e-6
+        assert np.all(np.abs(v) <= m.v_max_mps + tol) and np.all(
+            np.abs(w) <= m.omega_max_radps + tol
+        )
+        dv, dw = np.diff(np.concatenate([[0.0], v])), np.diff(np.concatenate([[0.0], w]))
+        assert np.all(np.abs(dv) <= m.a_max_mps2 * H + tol)
+        assert np.all(np.abs(dw) <= m.alpha_max_radps2 * H + tol)
+        if np.isfinite(m.wheel_speed_max_mps):
+            assert np.all(np.abs(v) + np.abs(w) * m.track_m / 2 <= m.wheel_speed_max_mps + tol)
+
+
+def test_plans_keep_clear_of_the_higher_level_and_of_each_other_in_continuous_time() -> None:
+    plans, obstacle, models = crossing_plans()
+    paths = np.stack([p.states[:, :2] for p in plans] + [obstacle.paths[0]], axis=1)
+    radii = np.array([models[0].radius_m, models[1].radius_m, 0.3])
+    gap = pair_clearance(paths, radii)
+    assert gap.min() >= 0.0, gap.min()
+    # The constraints were active: the bases came within the margin's reach of something.
+    assert gap.min() < 0.2
+
+
+def test_an_infeasible_level_is_reported_not_raised() -> None:
+    m = CATALOG["scout2"]
+    planner = LevelPlanner((m,), H, BOUNDS, PlannerSettings(knots=N, obstacle_slots=1))
+    start = np.array([[0.0, 0.0, 0.0]])
+    ref = reference_path(np.array([[0.0, 0.0], [2.0, 0.0]]), 0.8, H, N)[None]
+    # An obstacle that stays on top of the base: no motion gets clear of it.
+    blocked = Obstacles(np.zeros((1, N + 1, 2)), np.array([0.5]))
+    plans, stats = planner.solve(
+        0.0, start, np.zeros((1, 2)), ref, np.zeros(1), np.zeros(1), blocked
+    )
+    assert plans is None and not stats.success
+
+
+def test_a_run_with_a_blocked_base_ends_in_a_reported_failure() -> None:
+    # The Scout stands 0.02 m from Bullwinkle, inside the planner's 0.05 m margin; starting
+    # at rest, Bullwinkle cannot get clear within the acceleration bound.
+    data = scenario_dict(
+        name="blocked",
+        time={"dt": 0.1, "limit": 3.0},
+        robots=[
+            {"name": "scout", "model": "scout2", "priority": 1,
+             "start": [0.0, 0.0, 0.0], "goal": [0.0, 0.0, 0.0]},
+            {"name": "bw", "model": "bullwinkle", "priority": 2,
+             "start": [0.675, 0.0, 3.1416], "goal": [-3.0, 0.0, 3.1416]},
+        ],
+    )  # fmt: skip
+    result = solve(parse_scenario(data), "force")
+    assert result.solver_failures > 0
+    assert not result.metrics.success
+
+
+@pytest.mark.parametrize("curved", [False, True], ids=["straight", "curved"])
+def test_lqr_tracker_converges_from_a_perturbed_start(curved: bool) -> None:
+    model = CATALOG["scout2"]
+    tracker = UnicycleTracker(model)
+    t = np.arange(0.0, 12.0, 0.05)
+    v, w = 0.5, (0.2 if curved else 0.0)
+    if curved:
+        th = w * t
+        ref = np.stack([np.sin(th) / w * v, (1 - np.cos(th)) / w * v, th], axis=1)
+    else:
+        ref = np.stack([v * t, np.zeros_like(t), np.zeros_like(t)], axis=1)
+    u_ref = np.stack([np.full_like(t, v), np.full_like(t, w)], axis=1)
+    states = closed_loop_response(model, tracker, t, ref, u_ref, np.array([-0.2, 0.3, 0.4]))
+    start_error = np.linalg.norm(tracking_error(states[0], ref[0]))
+    final_error = np.linalg.norm(tracking_error(states[-1], ref[-1]))
+    assert start_error > 0.4
+    assert final_error < 1e-3
+
+
+def test_the_gain_schedule_stays_finite_at_rest() -> None:
+    schedule = UnicycleTracker(CATALOG["bullwinkle"]).schedule
+    for v in (0.0, 1e-6, -1e-6, 0.05, 0.5, -0.5):
+        K = schedule.gain(v)
+        assert np.all(np.isfinite(K)) and abs(K[1, 1]) > 0.0  # still steers toward the path
+
+
+@cache
+def fig11(application: str, update: str = "force") -> RunResult:
+    return solve(load_scenario(PAPER / f"fig11_{application}.yaml"), update)
+
+
+def test_fig11_parts_reaches_the_goal_and_tracks_its_plan() -> None:
+    result = fig11("parts")
+    bw = result.robot_metrics[result.robot_names.index("bullwinkle")]
+    assert result.metrics.collisions == 0 and result.metrics.success
+    assert bw.tracking_err_max_m <= 0.02
+
+
+def test_fig11_unified_base_cannot_follow_and_the_arm_leaves_its_plan() -> None:
+    parts, unified = fig11("parts"), fig11("unified")
+    i = unified.robot_names.index("bullwinkle")
+    p, u = parts.robot_metrics[i], unified.robot_metrics[i]
+    assert u.tracking_err_max_m >= 5.0 * max(p.tracking_err_max_m, 1e-3)
+    assert u.ee_plan_dev_max_m >= 0.1  # the end effector is 10 cm and more off its plan
+    assert unified.metrics.collisions == 0
+
+
+def test_every_base_type_is_a_python_control_plant() -> None:
+    from qpcoord.motion.tracking import plant, step_plant
+
+    holonomic = plant(CATALOG["xavier"])
+    np.testing.assert_allclose(
+        step_plant(holonomic, np.zeros(3), np.array([0.3, -0.2, 0.5]), 2.0), [0.6, -0.4, 1.0]
+    )
+    unicycle = plant(CATALOG["scout2"])
+    x = step_plant(unicycle, np.zeros(3), np.array([0.5, 0.25]), 2.0)
+    np.testing.assert_allclose(x, unicycle_exact(np.zeros(3), 0.5, 0.25, 2.0), atol=1e-4)

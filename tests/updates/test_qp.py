@@ -1,0 +1,241 @@
+"""The QP reformulation against the force-based reference (DESIGN.md "The QP reformulation")."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from qpcoord import load_scenario, parse_scenario, solve
+from qpcoord.chords.chord import Chord, Modification
+from qpcoord.chords.forces import ChordParams, elastic_force, force_residual, repulsive_force
+from qpcoord.updates.force import ForceUpdate
+from qpcoord.updates.qp import ChordQp, QpSettings, QpUpdate
+from qpcoord.world.obstacles import ObstacleField
+from tests.conftest import PAPER, scenario_dict
+
+PARAMS = ChordParams(k_c=1.0, k_r=4.0, d_r_m=0.8, alpha=0.2, radius_m=0.3)
+
+
+def bent_chord(
+    M: int,
+    start: tuple[float, float] = (0.0, 0.0),
+    goal: tuple[float, float] = (5.0, 0.0),
+    amp: float = 0.1,
+) -> Chord:
+    chord = Chord.straight(np.array(start), np.array(goal), M, Modification.FIRST)
+    chord.poses[1:-1, 1] += amp * np.sin(2 * np.pi * np.arange(1, M + 1) / (M + 1))
+    return chord
+
+
+def qp_step(
+    chord: Chord, field: ObstacleField, params: ChordParams, settings: QpSettings
+) -> np.ndarray:
+    before = chord.poses.copy()
+    report = QpUpdate(settings).update(chord, field, params, 1)
+    assert report.failures == 0
+    return np.asarray(chord.poses[1:-1] - before[1:-1])
+
+
+@pytest.mark.parametrize("coupling", ["chord", "pose"])
+def test_qp_step_is_the_force_step_to_first_order(coupling: str) -> None:
+    errors = []
+    for alpha in (0.02, 0.01):
+        params = replace(PARAMS, alpha=alpha)
+        settings = QpSettings(mu=1.0 / alpha, trust_region_m=10.0, coupling=coupling)  # type: ignore[arg-type]
+        chord = bent_chord(12, amp=0.4)
+        force_step = alpha * elastic_force(chord.poses, params.k_c)
+        errors.append(np.abs(qp_step(chord, ObstacleField(), params, settings) - force_step).max())
+    assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.1)
+
+
+def test_soft_repulsion_gradient_is_eq3_at_the_linearisation_point() -> None:
+    chord = bent_chord(6, amp=0.0)
+    field = ObstacleField(
+        disc_centres=np.array([[2.0, 0.9], [3.6, -1.0]]), disc_radii_m=np.array([0.3, 0.25])
+    )
+    qp = ChordQp(6, field.count, PARAMS, QpSettings())
+    data = qp.build(chord, field)
+    A = qp.matrices(data)[1].toarray()
+    soft = slice(qp.n, qp.n + qp.n_slack)
+    A_delta, lower = A[soft, : qp.n_delta], data.lower[soft]
+
+    def slack_penalty(delta: np.ndarray) -> float:
+        # The optimal slack for a step: the least s >= 0 that satisfies every soft row.
+        s = np.maximum(lower - A_delta @ delta, 0.0)
+        return 0.5 * PARAMS.k_r * float(s @ s)
+
+    h = 1e-7
+    grad = np.array(
+        [(slack_penalty(h * e) - slack_penalty(-h * e)) / (2 * h) for e in np.eye(qp.n_delta)]
+    )
+    d, n = field.clearance(chord.poses[1:-1], PARAMS.radius_m)
+    rf = repulsive_force(d, n, PARAMS.k_r, PARAMS.d_r_m)
+    assert np.abs(rf).max() > 0.5  # the obstacles are in range
+    np.testing.assert_allclose(grad, -rf.ravel(), atol=1e-6)
+    np.testing.assert_allclose(data.q[: qp.n_delta], -elastic_force(chord.poses, 1.0).ravel())
+
+
+def test_chord_hessian_is_positive_semidefinite() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        chord = Chord.straight(np.zeros(2), np.array([4.0, 0.0]), 10, Modification.FIRST)
+        chord.poses[1:-1] += rng.normal(scale=0.4, size=(10, 2))
+        qp = ChordQp(10, 0, PARAMS, QpSettings(mu=1e-9, tangent_damping=1e-9))
+        P, _ = qp.matrices(qp.build(chord, ObstacleField()))
+        full = (P + P.T).toarray() - np.diag(P.diagonal())
+        assert np.linalg.eigvalsh(full).min() > -1e-9
+
+
+FIXED_POINT_CASES = {
+    "M1 one disc": (1, (2.0, 0.0), [[1.0, -0.9]], [0.3]),
+    "M3 one disc": (3, (2.0, 0.0), [[1.0, -1.0]], [0.5]),
+    "M5 two discs": (5, (3.0, 0.0), [[1.0, -0.9], [2.0, 0.9]], [0.3, 0.3]),
+    "M8 three discs": (8, (4.0, 0.0), [[1.0, -0.9], [2.0, 0.9], [3.0, -0.9]], [0.3, 0.3, 0.3]),
+    "M6 large disc": (6, (3.0, 0.0), [[1.5, -2.0]], [1.5]),
+}
+
+
+def relax(
+    update: ForceUpdate | QpUpdate,
+    chord: Chord,
+    field: ObstacleField,
+    tol: float = 1e-8,
+    cap: int = 40000,
+) -> int:
+    for it in range(cap):
+        if force_residual(chord, field, PARAMS) <= tol:
+            return it
+        update.update(chord, field, PARAMS, 1)
+    raise AssertionError(f"no convergence in {cap} iterations")
+
+
+@pytest.mark.parametrize("case", sorted(FIXED_POINT_CASES))
+def test_force_and_qp_share_their_fixed_points(case: str) -> None:
+    """Both relax to a force-balance residual <= 1e-8, and each limit is a fixed point of the other.
+
+    For M >= 2 the equilibria of Eq. 2 + 3 are not isolated -- Eq. 2 keeps any spacing along a
+    straight stretch, and way poses slide out to the edge of the repulsion range -- so from one
+    start the two methods may stop at different points of the same set (see the note in
+    ``qpcoord.updates.qp.chord_qp``). Where the equilibrium is isolated (M = 1) they meet.
+    """
+    M, goal, centres, radii = FIXED_POINT_CASES[case]
+    field = ObstacleField(
+        disc_centres=np.array(centres, float), disc_radii_m=np.array(radii, float)
+    )
+    by_force = bent_chord(M, goal=goal)
+    by_qp = bent_chord(M, goal=goal)
+    relax(ForceUpdate(), by_force, field)
+    relax(QpUpdate(), by_qp, field)
+    for limit, other in ((by_force, QpUpdate()), (by_qp, ForceUpdate())):
+        again = Chord(poses=limit.poses.copy(), modification=limit.modification)
+        for _ in range(20):
+            other.update(again, field, PARAMS, 1)
+        np.testing.assert_allclose(again.poses, limit.poses, atol=1e-6)
+    if M == 1:
+        np.testing.assert_allclose(by_qp.poses, by_force.poses, atol=1e-6)
+
+
+def test_backends_agree_on_one_qp() -> None:
+    field = ObstacleField(
+        disc_centres=np.array([[2.5, 0.6]]),
+        disc_radii_m=np.array([0.3]),
+        bounds=np.array([-5.0, -5.0, 5.0, 5.0]),
+    )
+    steps = []
+    for solver in ("osqp", "qpsolvers:osqp", "qpsolvers:daqp"):
+        chord = bent_chord(15, amp=0.3)
+        before = chord.poses.copy()
+        assert QpUpdate(QpSettings(), solver).update(chord, field, PARAMS, 1).failures == 0
+        steps.append(chord.poses - before)
+    np.testing.assert_allclose(steps[1], steps[0], atol=1e-6)
+    np.testing.assert_allclose(steps[2], steps[0], atol=1e-6)
+
+
+def test_frozen_way_poses_do_not_move_in_the_qp() -> None:
+    chord = Chord.straight(np.zeros(2), np.array([6.0, 0.0]), 5, Modification.SECOND)
+    chord.pursued = 3
+    field = ObstacleField(
+        disc_centres=np.array([[1.0, 0.5], [4.0, 0.5]]), disc_radii_m=np.array([0.3, 0.3])
+    )
+    before = chord.poses.copy()
+    QpUpdate().update(chord, field, PARAMS, 3)
+    np.testing.assert_array_equal(chord.poses[:3], before[:3])
+    assert np.abs(chord.poses[3:-1] - before[3:-1]).max() > 1e-3
+
+
+@pytest.mark.parametrize("stem", [p.stem for p in sorted(PAPER.glob("fig[5-9]*.yaml"))])
+def test_paper_scenarios_agree_between_force_and_qp(stem: str) -> None:
+    """Same success and collision-freedom; per-robot path ratios within a tolerance.
+
+    The tolerance: with 3 updates per sampling time the force method leaves most of a bend's
+    relaxation undone (its slowest chord mode decays by ~0.2 % per update at M = 20), while the
+    QP's Newton steps across the chord finish it. With ``first`` the chord restarts at the robot
+    every sampling time and both follow nearly the same path (largest difference seen 0.066,
+    figure 8). With ``basic`` and ``second`` the way poses ahead keep the shape an intruder
+    pressed into them: in figures 7 and 9 the Scout leaves *through* PeopleBot's chord, the QP
+    chord follows it the whole way while the force chord lags, and PeopleBot's detour differs by
+    0.25 of the straight length. The bounds are those differences with a margin.
+    """
+    scenario = load_scenario(PAPER / f"{stem}.yaml")
+    force, qp = solve(scenario, "force"), solve(scenario, "qp")
+    assert qp.metrics.success == force.metrics.success
+    assert qp.metrics.collisions == force.metrics.collisions == 0
+    assert qp.solver_failures == 0
+    tolerance = 0.1 if scenario.method.modification == "first" else 0.3
+    for a, b in zip(force.robot_metrics, qp.robot_metrics, strict=True):
+        assert abs(a.path_ratio - b.path_ratio) < tolerance, (a.name, a.path_ratio, b.path_ratio)
+
+
+def test_a_failing_qp_is_counted_and_the_run_goes_on() -> None:
+    # A hard clearance the trust region cannot reach: every QP near the disc is infeasible.
+    data = scenario_dict(
+        name="infeasible",
+        method={"update": "qp", "d_safe": 0.6, "trust_region": 0.02},
+        world={
+            "bounds": [-5.0, -5.0, 5.0, 5.0],
+            "obstacles": [{"circle": {"center": [0.0, 0.0], "radius": 0.5}}],
+        },
+    )
+    result = solve(parse_scenario(data))
+    assert result.solver_failures > 0
+    assert result.times_s.size > 10  # the run went on
+    assert result.run_row()["solver_failures"] == result.solver_failures
+
+
+@pytest.mark.parametrize("update", ["force", "qp"])
+def test_every_catalog_robot_around_static_obstacles(update: str) -> None:
+    """Four lanes 1.8 m apart, one robot of each model, an obstacle off the middle of each lane.
+
+    Every obstacle leaves room on the side it pushes the chord to (a gap narrower than about
+    2 d_r between an obstacle and a wall is a potential-field trap for both updates), and every
+    goal lies beyond d_r of walls and obstacles (README, "Known limitations").
+    """
+    lanes = [
+        ("x", "xavier", 2.7),
+        ("s", "scout2", 0.9),
+        ("p", "peoplebot", -0.9),
+        ("b", "bullwinkle", -2.7),
+    ]
+    robots = [
+        {"name": n, "model": m, "priority": k + 1, "start": [-3.5, y, 0.0], "goal": [3.5, y, 0.0]}
+        for k, (n, m, y) in enumerate(lanes)
+    ]
+    world = {
+        "bounds": [-5.0, -4.5, 5.0, 4.5],
+        "obstacles": [
+            {"circle": {"center": [-1.0, 2.5], "radius": 0.3}},
+            {"circle": {"center": [1.0, 1.0], "radius": 0.2}},
+            {"polygon": [[-0.3, -1.2], [0.3, -1.2], [0.3, -0.7], [-0.3, -0.7]]},
+            {"polygon": [[1.5, -2.6], [2.1, -2.2], [1.5, -1.8]]},
+        ],
+    }
+    data = scenario_dict(
+        name="catalog", time={"dt": 0.1, "limit": 60.0}, world=world, robots=robots
+    )
+    result = solve(parse_scenario(data), update)
+    assert result.metrics.collisions == 0
+    assert result.metrics.success
+    assert result.solver_failures == 0
+    assert min(r.path_ratio for r in result.robot_metrics) > 1.0  # everyone detoured
