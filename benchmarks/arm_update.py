@@ -16,11 +16,13 @@ gain that keeps it stable) and with equal k_c (2000 iterations, alpha = 0.1); an
 loop: the whole ``fig10_task_consistent`` run with k_c,ee = 500 and with equal k_c, both
 updates (end-effector deviation of the executed motion, base offset from its straight line).
 
-Run: ``pip install -e '.[bench]' && python benchmarks/arm_update.py``.
+Run: ``pip install -e '.[bench]' && python benchmarks/arm_update.py`` (``--quick``: the
+per-update timing only).
 """
 
 from __future__ import annotations
 
+import argparse
 import statistics
 import time
 import warnings
@@ -34,6 +36,7 @@ from qpcoord.chords.chord import Chord, Modification
 from qpcoord.output.plots_arm import base_offset_m
 from qpcoord.robots.manipulator import bullwinkle
 from qpcoord.updates.force import ArmForceUpdate
+from qpcoord.updates.protocol import ArmChordUpdate
 from qpcoord.updates.qp.arm import ArmQpUpdate
 from qpcoord.world.obstacles3d import ObstacleField3D
 
@@ -61,6 +64,9 @@ def per_way_pose_ms(
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="per-update timing only: seconds")
+    args = parser.parse_args()
     warnings.simplefilter("ignore")
     arm = bullwinkle()
     ee = arm.index("cp_ee")
@@ -77,13 +83,15 @@ def main() -> None:
         "qpsolvers:daqp": "mink+DAQP through qpsolvers",
     }
     for solver, label in labels.items():
-        update = ArmQpUpdate(arm, ee_line=line, solver=solver)
-        ms, failures = per_way_pose_ms(update, ArmChordParams(k_c, 4.0, 0.8, 0.2), 5)
+        qp_update = ArmQpUpdate(arm, ee_line=line, solver=solver)
+        ms, failures = per_way_pose_ms(qp_update, ArmChordParams(k_c, 4.0, 0.8, 0.2), 5)
         print(f"| {label} | {ms:.3f} | {ms / force_ms:.1f} | {failures} |")
+    if args.quick:
+        return
     print("\n| update | EE distance from its line m | base lateral detour m |")
     print("|---|---|---|")
     equal = np.ones(len(arm.control_points))
-    cases = [
+    cases: list[tuple[str, ArmChordUpdate, ArmChordParams, int]] = [
         (
             "qp, EE line constraint",
             ArmQpUpdate(arm, ee_line=line),

@@ -14,6 +14,7 @@ and 3 moving obstacles.
 
 from __future__ import annotations
 
+import argparse
 import statistics
 import time
 
@@ -86,11 +87,14 @@ def run(bases: int, knots: int, obstacles: int) -> tuple[float, float, int]:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="one base, 30 knots: seconds")
+    args = parser.parse_args()
     print("| bases | knots | moving obstacles | cold ms (build + solve) | warm replan ms (median) "
           "| failures |")  # fmt: skip
     print("|---|---|---|---|---|---|")
-    for bases in (1, 2, 4):
-        for knots in (30, 50, 60):
+    for bases in (1,) if args.quick else (1, 2, 4):
+        for knots in (30,) if args.quick else (30, 50, 60):
             for obstacles in (0, 3):
                 cold, warm, failures = run(bases, knots, obstacles)
                 print(f"| {bases} | {knots} | {obstacles} | {cold:.0f} | {warm:.1f} | {failures} |")

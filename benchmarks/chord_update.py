@@ -14,7 +14,7 @@ spacing), the iterations until the residual *across* the chord is <= 1e-6 as wel
 Part 2 -- one QP update inside a real run of fig 6: median and p95 of a 20-way-pose QP iteration,
 for OSQP's own persistent API and for qpsolvers.solve_problem (set up anew every call).
 
-Run: ``python benchmarks/chord_update.py`` (add ``--quick`` for M <= 20 only).
+Run: ``python benchmarks/chord_update.py`` (``--quick``: M = 10, at most two discs).
 """
 
 from __future__ import annotations
@@ -28,12 +28,14 @@ from pathlib import Path
 
 import numpy as np
 
-from qpcoord import coordinator, load_scenario
+from qpcoord import load_scenario, solve
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.chords.forces import ChordParams, net_force
+from qpcoord.scenario.schema import Method
 from qpcoord.updates.force import ForceUpdate
+from qpcoord.updates.protocol import ChordUpdate
 from qpcoord.updates.qp import QpSettings, QpUpdate
-from qpcoord.updates.registry import make_update
+from qpcoord.updates.registry import REGISTRY, UpdateMethod
 from qpcoord.world.obstacles import ObstacleField
 
 PARAMS = ChordParams(k_c=1.0, k_r=4.0, d_r_m=0.8, alpha=0.2, radius_m=0.3)
@@ -100,14 +102,14 @@ def fmt_it(n: int, cap: int) -> str:
     return f">{cap}" if n < 0 else str(n)
 
 
-def part_convergence(sizes: list[int]) -> None:
+def part_convergence(sizes: list[int], discs: tuple[int, ...]) -> None:
     print(f"## Convergence to residual <= {TOL:g} (iterations; wall ms, median of repeats)\n")
     head = "| M | discs | force it | force ms | qp it | qp ms | qp-newton it | qp-newton ms |"
     head += " it force/qp | it force/newton | across-chord it: force / qp / newton |"
     print(head)
     print("|" + "---|" * 11)
     for M in sizes:
-        for K in (0, 2, 8):
+        for K in discs:
             cells: dict[str, tuple[int, int, float]] = {}
             for name, make in METHODS.items():
                 first = converge(make, M, K, CAP[name])
@@ -126,29 +128,30 @@ def part_convergence(sizes: list[int]) -> None:
             sys.stdout.flush()
 
 
-def part_real_run() -> None:
+def part_real_run(solvers: tuple[str, ...]) -> None:
     print("\n## One QP iteration inside a real run of fig 6 (M = 20, 3 robots)\n")
     print("| backend | iterations | median ms | p95 ms |")
     print("|---|---|---|---|")
     scenario = load_scenario(ROOT / "problems" / "paper" / "fig6_priority.yaml")
-    for solver in ("osqp", "qpsolvers:osqp", "qpsolvers:daqp"):
+    for solver in solvers:
         method = scenario.method.model_copy(update={"qp_solver": solver})
         made: list[QpUpdate] = []
+        original = REGISTRY["qp"]
 
-        def factory(
-            name: str, _m: object, _method: object = method, _made: list[QpUpdate] = made
-        ) -> object:
-            update = make_update(name, _method)  # type: ignore[arg-type]
+        def recording(
+            m: Method, _made: list[QpUpdate] = made, _qp: UpdateMethod = original
+        ) -> ChordUpdate:
+            update = _qp.planar(m)
             assert isinstance(update, QpUpdate)
             _made.append(update)
             return update
 
-        original = coordinator.make_update
-        coordinator.make_update = factory  # type: ignore[assignment]
+        # The registry is the extension point: a recording "qp" for the length of one run.
+        REGISTRY["qp"] = UpdateMethod(planar=recording, arm=original.arm)
         try:
-            coordinator.solve(scenario, "qp")
+            solve(scenario.model_copy(update={"method": method}), "qp")
         finally:
-            coordinator.make_update = original
+            REGISTRY["qp"] = original
         samples = np.array([t for u in made for t in u.iteration_s]) * 1e3
         med, p95 = np.median(samples), np.percentile(samples, 95)
         print(f"| {solver} | {samples.size} | {med:.3f} | {p95:.3f} |")
@@ -156,10 +159,14 @@ def part_real_run() -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="M <= 20 only")
+    parser.add_argument("--quick", action="store_true", help="M = 10, at most 2 discs: seconds")
     args = parser.parse_args()
-    part_convergence([10, 20] if args.quick else [10, 20, 40, 80])
-    part_real_run()
+    if args.quick:
+        part_convergence([10], (0, 2))
+        part_real_run(("osqp",))
+    else:
+        part_convergence([10, 20, 40, 80], (0, 2, 8))
+        part_real_run(("osqp", "qpsolvers:osqp", "qpsolvers:daqp"))
 
 
 if __name__ == "__main__":

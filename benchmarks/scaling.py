@@ -32,8 +32,9 @@ def per_robot_ms(family: str, n: int, update: str, spatial_index: bool) -> tuple
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--max-robots", type=int, default=64)
+    parser.add_argument("--quick", action="store_true", help="up to 4 robots: seconds")
     args = parser.parse_args()
-    sizes = [n for n in SIZES if n <= args.max_robots]
+    sizes = [n for n in SIZES if n <= (4 if args.quick else args.max_robots)]
     print("| family | N | force ms/robot | force, all pairs | qp ms/robot | qp, all pairs |")
     print("|---|---|---|---|---|---|")
     for family in ("circle", "random"):

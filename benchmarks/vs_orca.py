@@ -16,6 +16,7 @@ written to ``results/bench/vs_orca.md``.
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from pathlib import Path
@@ -87,7 +88,7 @@ def orca(s: Scenario) -> tuple[RunMetrics, float]:
     )
     run, _ = evaluate(
         names=[r.name for r in s.robots],
-        times=np.arange(P.shape[0]) * dt,
+        times=np.arange(P.shape[0], dtype=float) * dt,
         positions=P,
         starts=starts,
         goals=goals,
@@ -107,6 +108,9 @@ def row(name: str, method: str, m: RunMetrics, ms: float) -> str:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="one 4-robot crossing, no file")
+    args = parser.parse_args()
     try:
         import pyrvo  # noqa: F401
     except ImportError:
@@ -115,8 +119,8 @@ def main() -> None:
     head += ["makespan s", "compute ms/step"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     print("\n".join(lines), flush=True)
-    for family in FAMILIES:
-        for n in SIZES:
+    for family in ("crossing",) if args.quick else FAMILIES:
+        for n in (4,) if args.quick else SIZES:
             s = generated(family, n, 0, model="xavier")
             results = [("orca", *orca(s))]
             predicted = s.model_copy(
@@ -133,6 +137,8 @@ def main() -> None:
             for method, m, ms in results:
                 lines.append(row(s.name, method, m, ms))
                 print(lines[-1], flush=True)
+    if args.quick:
+        return
     out = ROOT / "results" / "bench" / "vs_orca.md"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(

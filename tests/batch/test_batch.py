@@ -11,6 +11,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -40,10 +41,10 @@ def small_set(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return src
 
 
-def _run(src: Path, out: Path, **kwargs: object) -> None:
+def _run(src: Path, out: Path, **kwargs: Any) -> None:
     outcome = run_batch(
         collect_files([src]), out, ["force", "qp"], plot=False, log=lambda _: None, **kwargs
-    )  # type: ignore[arg-type]
+    )
     assert outcome.exit_code == 0
 
 

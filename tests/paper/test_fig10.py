@@ -87,7 +87,10 @@ def test_the_arm_ends_at_its_goal_joints() -> None:
     for update in ("force", "qp"):
         q = run(update).configurations(ROBOT)[-1]
         goal = scenario().robots[1].goal
-        np.testing.assert_allclose(q[3:], goal.arm, atol=scenario().method.heading_tolerance)
+        assert goal.arm is not None
+        np.testing.assert_allclose(
+            q[3:], np.asarray(goal.arm), atol=scenario().method.heading_tolerance
+        )
 
 
 def test_the_arm_clearance_counts_in_the_metrics() -> None:
