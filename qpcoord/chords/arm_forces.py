@@ -19,14 +19,17 @@ With ``k_c,ee`` large the end effector's path straightens while the other points
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from qpcoord.chords.chord import Chord
 from qpcoord.chords.forces import elastic_force, repulsive_force
 from qpcoord.geometry import Array
-from qpcoord.robots.manipulator import Manipulator
 from qpcoord.world.obstacles3d import ObstacleField3D
+
+if TYPE_CHECKING:
+    from qpcoord.robots.manipulator import Manipulator
 
 
 @dataclass(frozen=True)

@@ -87,7 +87,7 @@ def get_model(name: str) -> RobotModel:
     if name.endswith(MJCF_SUFFIX):
         from qpcoord.robots.manipulator import mjcf_model
 
-        return mjcf_model(Path(name).resolve())
+        return mjcf_model(Path(name).resolve(), CATALOG["bullwinkle"])
     try:
         return CATALOG[name]
     except KeyError:

@@ -112,11 +112,9 @@ def bullwinkle() -> Manipulator:
 
 
 @cache
-def mjcf_model(path: Path) -> RobotModel:
-    """A user's manipulator as a :class:`RobotModel`: Bullwinkle's base, its own arm and
-    ``cp_base`` radius. Raises ``KeyError`` with a one-line reason."""
-    from qpcoord.robots.catalog import CATALOG
-
+def mjcf_model(path: Path, base: RobotModel) -> RobotModel:
+    """A user's manipulator as a :class:`RobotModel`: ``base``'s drive, limits and height, its
+    own arm and ``cp_base`` radius. Raises ``KeyError`` with a one-line reason."""
     if not path.is_file():
         raise KeyError(f"no MJCF file {str(path)!r}")
     try:
@@ -127,7 +125,7 @@ def mjcf_model(path: Path) -> RobotModel:
     if radius is None:
         raise KeyError(f"{path.name}: no site named 'cp_base'")
     return replace(
-        CATALOG["bullwinkle"],
+        base,
         name=path.stem,
         radius_m=radius,
         arm_dof=arm.arm_dof,
