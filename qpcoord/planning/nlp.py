@@ -52,6 +52,30 @@ from qpcoord.robots.model import Drive, RobotModel
 WARM_MAX_ITER = 30
 
 
+def ipopt_options(settings: PlannerSettings, *, warm: bool) -> dict[str, Any]:
+    """IPOPT's options: bounded by iterations only, never by time (no ``max_cpu_time`` or
+    ``max_wall_time``), so a plan is the same on any machine and under any load. A warm start
+    begins from the shifted primal-dual solution with a small barrier."""
+    options: dict[str, Any] = {
+        "expand": True,
+        "print_time": False,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.max_iter": settings.max_iter,
+        "ipopt.tol": 1e-6,
+        "ipopt.acceptable_tol": 1e-4,
+    }
+    if warm:
+        options |= {
+            "ipopt.warm_start_init_point": "yes",
+            "ipopt.mu_init": 1e-3,
+            "ipopt.warm_start_bound_push": 1e-3,
+            "ipopt.warm_start_mult_bound_push": 1e-3,
+            "ipopt.max_iter": WARM_MAX_ITER,
+        }
+    return options
+
+
 @dataclass
 class SolveStats:
     success: bool
@@ -162,28 +186,11 @@ class LevelPlanner:
             ca.vec(x0), ca.vec(u0), *[ca.vec(r_) for r_ in ref], ca.vec(heading),
             *[ca.vec(o) for o in obs], obs_r,
         )  # fmt: skip
-        options: dict[str, Any] = {
-            "expand": True,
-            "print_time": False,
-            "ipopt.print_level": 0,
-            "ipopt.sb": "yes",
-            "ipopt.max_iter": s.max_iter,
-            "ipopt.tol": 1e-6,
-            "ipopt.acceptable_tol": 1e-4,
-        }
         problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": p}
-        self._cold = ca.nlpsol("level", "ipopt", problem, options)
+        self._cold = ca.nlpsol("level", "ipopt", problem, ipopt_options(s, warm=False))
         # Replans start from the shifted previous primal-dual solution, near the optimum.
         # A warm solve that does not converge quickly is retried cold (see solve).
-        warm = {
-            **options,
-            "ipopt.warm_start_init_point": "yes",
-            "ipopt.mu_init": 1e-3,
-            "ipopt.warm_start_bound_push": 1e-3,
-            "ipopt.warm_start_mult_bound_push": 1e-3,
-            "ipopt.max_iter": WARM_MAX_ITER,
-        }
-        self._warm = ca.nlpsol("level_warm", "ipopt", problem, warm)
+        self._warm = ca.nlpsol("level_warm", "ipopt", problem, ipopt_options(s, warm=True))
         self._lbw, self._ubw = np.array(lbw), np.array(ubw)
         self._lbg, self._ubg = np.array(lbg), np.array(ubg)
         self._n_per_robot = 3 * (N + 1) + 2 * N

@@ -1,0 +1,94 @@
+"""Plans do not depend on the machine: no time limit inside IPOPT, the same plan bit for bit
+whether the machine is idle or busy, and in another process."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import numpy as np
+
+from qpcoord.planning.nlp import LevelPlanner, ipopt_options
+from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
+from qpcoord.robots.catalog import CATALOG
+from tests.conftest import ROOT
+
+H, KNOTS, SHIFT = 0.1, 40, 5
+BOUNDS = np.array([-5.0, -5.0, 5.0, 5.0])
+
+
+def level_plans() -> np.ndarray:
+    """Four bases crossing through the centre, a cold solve and three warm replans."""
+    models = tuple(CATALOG[m] for m in ("bullwinkle", "scout2", "peoplebot", "scout2"))
+    angles = 2 * np.pi * np.arange(4) / 4 + 0.3
+    states = np.stack([3 * np.cos(angles), 3 * np.sin(angles), angles + np.pi], axis=1)
+    goals = -states[:, :2]
+    controls = np.zeros((4, 2))
+    planner = LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=KNOTS, obstacle_slots=1))
+    t = np.arange(KNOTS + 1) * H
+    out = []
+    for replan in range(4):
+        t0 = replan * SHIFT * H
+        crossing = Obstacles((np.array([-3.0, 0.5]) + 0.4 * (t0 + t)[:, None] * [1, 0])[None],
+                             np.array([0.3]))  # fmt: skip
+        refs = np.stack([
+            reference_path(np.stack([s[:2], g]), 0.8 * m.v_max_mps, H, KNOTS)
+            for s, g, m in zip(states, goals, models, strict=True)
+        ])  # fmt: skip
+        plans, stats = planner.solve(t0, states, controls, refs, np.zeros(4), np.zeros(4), crossing)
+        assert plans is not None, stats
+        out.append(np.stack([p.states for p in plans]))
+        states = np.array([p.state_at(t0 + SHIFT * H) for p in plans])
+        controls = np.array([p.input_at(t0 + SHIFT * H) for p in plans])
+    return np.stack(out)
+
+
+def _spin(seconds: float) -> None:
+    end = time.perf_counter() + seconds
+    x = 0.0
+    while time.perf_counter() < end:
+        x += 1.0
+
+
+@contextmanager
+def busy_machine(workers: int = 2, seconds: float = 120.0) -> Iterator[None]:
+    procs = [mp.get_context("spawn").Process(target=_spin, args=(seconds,)) for _ in range(workers)]
+    for p in procs:
+        p.start()
+    try:
+        yield
+    finally:
+        for p in procs:
+            p.terminate()
+            p.join()
+
+
+def test_ipopt_is_bounded_by_iterations_never_by_time() -> None:
+    for warm in (False, True):
+        options = ipopt_options(PlannerSettings(), warm=warm)
+        assert not [k for k in options if "time" in k and k != "print_time"], options
+        assert 0 < options["ipopt.max_iter"] <= 1000
+
+
+def test_the_same_plans_idle_and_on_a_busy_machine() -> None:
+    idle = level_plans()
+    with busy_machine():
+        busy = level_plans()
+    assert np.array_equal(idle, busy)
+
+
+def test_the_same_plans_in_another_process() -> None:
+    here = level_plans()
+    code = (
+        "import sys, numpy as np; sys.path.insert(0, '.');"
+        "from tests.planning.test_determinism import level_plans;"
+        "sys.stdout.buffer.write(level_plans().tobytes())"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr.decode()[-2000:]
+    there = np.frombuffer(proc.stdout, dtype=here.dtype).reshape(here.shape)
+    assert np.array_equal(here, there)
