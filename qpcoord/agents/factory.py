@@ -28,13 +28,16 @@ def _has_arm(robot: Robot, model: RobotModel) -> bool:
 
 @dataclass(frozen=True)
 class Kind:
-    """One row: when a robot is of this kind, and the ``module:function`` that builds it."""
+    """One row: when a robot is of this kind, and what builds it -- a builder, or the
+    ``module:function`` of one, imported when a robot of the kind is built."""
 
     name: str
     matches: Callable[[Robot, RobotModel, Method], bool]
-    builder: str
+    builder: str | Builder
 
     def build(self) -> Builder:
+        if not isinstance(self.builder, str):
+            return self.builder
         module, function = self.builder.split(":")
         built: Builder = getattr(importlib.import_module(module), function)
         return built
@@ -55,15 +58,20 @@ KINDS: tuple[Kind, ...] = (
 )
 
 
-def kind_of(robot: Robot, model: RobotModel, method: Method) -> Kind:
-    return next(k for k in KINDS if k.matches(robot, model, method))
+def kind_of(
+    robot: Robot, model: RobotModel, method: Method, kinds: tuple[Kind, ...] | None = None
+) -> Kind:
+    return next(k for k in (KINDS if kinds is None else kinds) if k.matches(robot, model, method))
 
 
-def make_agents(scenario: Scenario, update: str, world: StaticWorld) -> list[Agent]:
-    """One agent per scenario robot, in file order."""
+def make_agents(
+    scenario: Scenario, update: str, world: StaticWorld, kinds: tuple[Kind, ...] | None = None
+) -> list[Agent]:
+    """One agent per scenario robot, in file order, of the first of ``kinds`` (default
+    :data:`KINDS`) that matches."""
     agents = []
     for index, robot in enumerate(scenario.robots):
         model = robot_model(robot.model, robot.drive)
-        build = kind_of(robot, model, scenario.method).build()
+        build = kind_of(robot, model, scenario.method, kinds).build()
         agents.append(build(index, robot, model, update, scenario.method, world))
     return agents

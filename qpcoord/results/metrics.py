@@ -1,6 +1,6 @@
 """Run metrics, computed from the executed trajectories alone -- this module trusts no planner.
 
-Definitions (DESIGN.md "Outputs"):
+Definitions (docs/metrics.md):
 
 * **clearance** of a pair = centre distance minus radii. Between two samples every robot is taken
   to move on the straight segment joining them, and the clearance is minimised over the whole

@@ -4,7 +4,7 @@ Numbers and their sources (rounded; the paper gives none, so they come from the 
 sheets as archived for these 2000s-era robots):
 
 * **bullwinkle** -- CMU's mobile manipulator (paper Fig. 1): a skid-steered base carrying a
-  five-joint arm. Base footprint radius 0.45 m and ~0.5 m/s top speed as in DESIGN.md; track
+  five-joint arm. Base footprint radius 0.45 m and ~0.5 m/s top speed (docs/design.md); track
   width 0.50 m, wheel-speed bound 0.6 m/s. Height of the base body 0.55 m; the arm reaches
   ~1 m, its joints up to 1 rad/s (a conservative bound for a light arm moving near people).
 * **xavier** -- CMU's Xavier on an RWI B24 synchro-drive base: 24 in (0.61 m) diameter, ~0.9 m

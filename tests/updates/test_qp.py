@@ -1,4 +1,4 @@
-"""The QP reformulation against the force-based reference (DESIGN.md "The QP reformulation")."""
+"""The QP reformulation against the force-based reference (docs/qp.md)."""
 
 from __future__ import annotations
 

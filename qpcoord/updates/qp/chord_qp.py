@@ -22,7 +22,7 @@ the chord, the force method's ``1/alpha`` along it). Two choices of the elastic 
 
 * ``pose``: ``H_e = k_c I``. Then ``½ k_c |delta|² - ef^T delta = ½ k_c |p + delta - t|² + const``
   with the frozen target ``t_j = p^{j-1} + w_j (p^{j+1} - p^{j-1})``: one small QP per way pose,
-  block-diagonal -- DESIGN.md's per-way-pose form.
+  block-diagonal -- the per-way-pose form of docs/qp.md.
 * ``chord`` (default): ``H_e = -sym(d ef / d P) + S``, the symmetric part of the exact Jacobian
   of Eq. 2 (:func:`~qpcoord.chords.forces.elastic_jacobian`, block tridiagonal, the weights ``w_j``
   differentiated too), plus the smallest diagonal shift ``S`` that makes it diagonally dominant
