@@ -24,11 +24,12 @@ RANKS = {
     "scenario": 2, "chords": 2,
     "updates": 3, "motion": 3,
     "planning": 4, "results": 4,
-    "agents": 5, "safety": 5,
-    "run": 6,
-    "output": 7,
-    "batch": 8,
-    "cli": 9, "__init__": 9,
+    "safety": 5,
+    "agents": 6,
+    "run": 7,
+    "output": 8,
+    "batch": 9,
+    "cli": 10, "__init__": 10,
 }  # fmt: skip
 #: The public API keeps ``RunResult.plot()``: a thin call into output, made on demand.
 ALLOWED = {("qpcoord.results.run", "qpcoord.output.plots_paths")}

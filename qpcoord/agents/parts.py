@@ -25,6 +25,7 @@ from qpcoord.motion.base import BaseState
 from qpcoord.planning.levels import PlanningRobot
 from qpcoord.robots.manipulator import manipulator_for
 from qpcoord.robots.model import RobotModel
+from qpcoord.safety.bodies import SafetyBody
 from qpcoord.scenario.schema import Method, Robot
 from qpcoord.updates.protocol import UpdateReport
 from qpcoord.world.static import StaticWorld
@@ -100,6 +101,9 @@ class PartsAgent:
 
     def command(self, t_s: float, dt_s: float) -> Command:
         return self.base.command(t_s, dt_s)
+
+    def safety_body(self, command: Command, dt_s: float, lookahead_m: float) -> SafetyBody:
+        return self.base.safety_body(command, dt_s, lookahead_m)
 
     def apply(self, command: Command, t_s: float, dt_s: float) -> None:
         self.base.apply(command, t_s, dt_s)

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 
 import numpy as np
@@ -27,10 +27,11 @@ from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surr
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.chords.forces import ChordParams
 from qpcoord.geometry import Array, closest_on_segments, wrap_angle
-from qpcoord.motion.base import BaseState, HolonomicDrive, UnicycleDrive
+from qpcoord.motion.base import BaseState, HolonomicDrive, UnicycleDrive, unicycle_limits
 from qpcoord.motion.tracked import PASS_RADIUS_TRACKED_M, TrackedBase, rollout
 from qpcoord.planning.levels import PlanningRobot
 from qpcoord.robots.model import RobotModel
+from qpcoord.safety.bodies import SafetyBody, holonomic_body, unicycle_body
 from qpcoord.scenario.schema import Method, Robot
 from qpcoord.updates.protocol import ChordUpdate, UpdateReport
 from qpcoord.updates.registry import make_update
@@ -55,6 +56,27 @@ def at_goal_pose(
         and abs(float(wrap_angle(state.theta_rad - goal_heading_rad))) <= method.heading_tolerance
         and abs(state.v_mps) <= model.a_max_mps2 * dt_s
     )
+
+
+def moved_holonomic(state: BaseState, nominal: BaseState, u: Array, dt_s: float) -> BaseState:
+    """A holonomic base after ``dt_s`` at velocity ``u`` (heading as the nominal command)."""
+    p = state.position + u * dt_s
+    return replace(
+        nominal, x_m=float(p[0]), y_m=float(p[1]), vel_mps=(float(u[0]), float(u[1])),
+        v_mps=float(np.linalg.norm(u)),
+    )  # fmt: skip
+
+
+def tracked_body(model: RobotModel, base: TrackedBase, state: BaseState, command: Command,
+                 dt_s: float, lookahead_m: float, priority: int) -> SafetyBody:  # fmt: skip
+    """A tracked base for the safety layer: a safe ``(v, w)`` goes through its plant."""
+
+    def realise(vw: Array) -> Command:
+        v, w = unicycle_limits(model, float(vw[0]), float(vw[1]), state.v_mps,
+                               state.omega_radps, dt_s)  # fmt: skip
+        return Command(base.integrate(state, np.array([v, w]), dt_s))
+
+    return unicycle_body(model, state, command.state, dt_s, lookahead_m, priority, realise)
 
 
 @dataclass
@@ -89,6 +111,9 @@ class PlanarAgent(ABC):
 
     @abstractmethod
     def command(self, t_s: float, dt_s: float) -> Command: ...
+
+    @abstractmethod
+    def safety_body(self, command: Command, dt_s: float, lookahead_m: float) -> SafetyBody: ...
 
     @abstractmethod
     def apply(self, command: Command, t_s: float, dt_s: float) -> None: ...
@@ -170,6 +195,12 @@ class HolonomicAgent(PlanarAgent):
         self._path = self.chord.path_from(self.state.position)
         return Command(self.drive.step(self.state, self._path, self.goal_heading_rad, dt_s))
 
+    def safety_body(self, command: Command, dt_s: float, lookahead_m: float) -> SafetyBody:
+        return holonomic_body(
+            self.model, self.state, command.state, dt_s, self.priority,
+            lambda u: Command(moved_holonomic(self.state, command.state, u, dt_s)),
+        )  # fmt: skip
+
     def apply(self, command: Command, t_s: float, dt_s: float) -> None:
         path = self._path if self._path is not None else self.chord.path_from(self.state.position)
         self.state = command.state
@@ -210,6 +241,10 @@ class TrackedAgent(PlanarAgent):
 
     def command(self, t_s: float, dt_s: float) -> Command:
         return Command(self._base().step(self.state, t_s, dt_s))
+
+    def safety_body(self, command: Command, dt_s: float, lookahead_m: float) -> SafetyBody:
+        return tracked_body(self.model, self._base(), self.state, command, dt_s, lookahead_m,
+                            self.priority)  # fmt: skip
 
     def apply(self, command: Command, t_s: float, dt_s: float) -> None:
         self.state = command.state

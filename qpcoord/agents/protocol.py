@@ -11,7 +11,8 @@ sampling time it asks every robot, in this order (paper Sect. 2-4):
 3. :meth:`Agent.plan_request` -- what the level planner needs of it (a base the NLP plans, or the
    future other bases must keep clear of); bases that follow their own plans renew them here;
 4. :meth:`Agent.command` -- its nominal motion for the sampling time, without moving;
-5. :meth:`Agent.apply` -- execute a command (the nominal one, or one a safety stage changed).
+   :meth:`Agent.safety_body` -- how the safety layer (:mod:`qpcoord.safety`) sees it;
+5. :meth:`Agent.apply` -- execute a command (the nominal one, or the safety layer's).
 
 Robot kinds differ only inside the classes of :mod:`qpcoord.agents` that implement this.
 """
@@ -25,8 +26,10 @@ from typing import Protocol
 from qpcoord.chords.chord import Chord
 from qpcoord.geometry import Array
 from qpcoord.motion.base import BaseState
+from qpcoord.motion.command import Command
 from qpcoord.planning.levels import PlanningRobot
 from qpcoord.robots.model import RobotModel
+from qpcoord.safety.bodies import SafetyBody
 from qpcoord.updates.protocol import UpdateReport
 from qpcoord.world.obstacles3d import ObstacleField3D
 from qpcoord.world.static import StaticWorld
@@ -83,17 +86,6 @@ class Horizon:
         import numpy as np
 
         return self.t_s + self.dt_s * np.arange(self.knots + 1, dtype=float)
-
-
-@dataclass(frozen=True)
-class Command:
-    """One robot's motion for one sampling time: the base state it reaches after ``dt`` and,
-    for a manipulator that follows its configuration chord, the configuration
-    ``(x, y, yaw, q_arm)`` it reaches and the drive's path-time ``rate`` (1 at full speed)."""
-
-    state: BaseState
-    q: Array | None = None
-    rate: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -180,6 +172,11 @@ class Agent(Protocol):
 
     def command(self, t_s: float, dt_s: float) -> Command:
         """Its nominal motion from ``t_s`` for ``dt_s``; nothing moves yet."""
+        ...
+
+    def safety_body(self, command: Command, dt_s: float, lookahead_m: float) -> SafetyBody:
+        """How the safety layer sees it with ``command`` as its nominal one (a unicycle at its
+        look-ahead point ``lookahead_m`` ahead), and how a safe velocity becomes a command."""
         ...
 
     def apply(self, command: Command, t_s: float, dt_s: float) -> None:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qpcoord.agents.arm import ArmPart, make_arm_part
-from qpcoord.agents.planar import at_goal_pose, distance_to_polyline
+from qpcoord.agents.planar import at_goal_pose, distance_to_polyline, tracked_body
 from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surroundings
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.geometry import Array, wrap_angle
@@ -26,6 +26,7 @@ from qpcoord.motion.tracked import PASS_RADIUS_TRACKED_M, TrackedBase, configura
 from qpcoord.planning.levels import PlanningRobot
 from qpcoord.robots.manipulator import manipulator_for
 from qpcoord.robots.model import RobotModel
+from qpcoord.safety.bodies import SafetyBody, holonomic_body
 from qpcoord.scenario.schema import Method, Robot
 from qpcoord.updates.protocol import UpdateReport
 from qpcoord.world.static import StaticWorld
@@ -110,6 +111,21 @@ class UnifiedAgent:
         self._path = self.chord.path_from(self.arm.state.q)
         moved = self.arm.drive.step(self.arm.state, self._path, dt_s)
         return Command(base_state_after(self.arm.state.q, moved.q, dt_s), moved.q, moved.rate)
+
+    def safety_body(self, command: Command, dt_s: float, lookahead_m: float) -> SafetyBody:
+        if self.base is not None:
+            return tracked_body(self.model, self.base, self.state, command, dt_s, lookahead_m,
+                                self.priority)  # fmt: skip
+        old, q = self.arm.state.q, command.q
+        assert q is not None
+
+        def realise(u: Array) -> Command:
+            # The base takes the safe velocity; yaw and joints move as planned.
+            moved = q.copy()
+            moved[:2] = old[:2] + u * dt_s
+            return Command(base_state_after(old, moved, dt_s), moved, command.rate)
+
+        return holonomic_body(self.model, self.state, command.state, dt_s, self.priority, realise)
 
     def apply(self, command: Command, t_s: float, dt_s: float) -> None:
         arm, old = self.arm, self.arm.state.q

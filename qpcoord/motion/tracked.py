@@ -111,15 +111,19 @@ class TrackedBase:
         ref = self.plan.state_at(t_s)
         return float(np.hypot(state.x_m - ref[0], state.y_m - ref[1]))
 
-    def step(self, state: BaseState, t_s: float, dt_s: float) -> BaseState:
+    def control(self, state: BaseState, t_s: float, dt_s: float) -> Array:
+        """The tracker's input ``(v, w)`` for the step from ``t_s`` (stop without a plan)."""
         x = np.array([state.x_m, state.y_m, state.theta_rad])
+        u_prev = np.array([state.v_mps, state.omega_radps])
         if self.plan is None:
-            u = self.tracker.saturate(np.zeros(2), np.array([state.v_mps, state.omega_radps]), dt_s)
-        else:
-            u = self.tracker.control(
-                x, self.plan.state_at(t_s), self.plan.input_at(t_s),
-                np.array([state.v_mps, state.omega_radps]), dt_s,
-            )  # fmt: skip
+            return self.tracker.saturate(np.zeros(2), u_prev, dt_s)
+        return self.tracker.control(
+            x, self.plan.state_at(t_s), self.plan.input_at(t_s), u_prev, dt_s
+        )
+
+    def integrate(self, state: BaseState, u: Array, dt_s: float) -> BaseState:
+        """The plant's state after ``dt_s`` under the constant input ``u = (v, w)``."""
+        x = np.array([state.x_m, state.y_m, state.theta_rad])
         x_new = step_plant(self._plant, x, u, dt_s)
         theta = float(wrap_angle(x_new[2]))
         v, w = float(u[0]), float(u[1])
@@ -127,3 +131,7 @@ class TrackedBase:
             float(x_new[0]), float(x_new[1]), theta,
             (v * float(np.cos(theta)), v * float(np.sin(theta))), v, w,
         )  # fmt: skip
+
+    def step(self, state: BaseState, t_s: float, dt_s: float) -> BaseState:
+        """One sampling time tracking the plan."""
+        return self.integrate(state, self.control(state, t_s, dt_s), dt_s)

@@ -23,12 +23,13 @@ if TYPE_CHECKING:
 RUN_COLUMNS = (
     "scenario", "update", "success", "collisions", "min_clearance_m", "makespan_s",
     "path_ratio_mean", "path_ratio_max", "jerk_mean", "ee_line_dev_max_m", "cycle_ms_median",
-    "cycle_ms_p95", "solver_failures", "wall_s", "error",
+    "cycle_ms_p95", "solver_failures", "safety_active_frac", "safety_infeasible", "wall_s",
+    "error",
 )  # fmt: skip
 ROBOT_COLUMNS = (
     "scenario", "update", "robot", "model", "priority", "reached", "time_to_goal_s",
     "path_length_m", "path_ratio", "min_clearance_m", "jerk", "ee_line_dev_max_m",
-    "tracking_err_max_m", "ee_plan_dev_max_m",
+    "tracking_err_max_m", "ee_plan_dev_max_m", "safety_active_frac", "safety_infeasible",
 )  # fmt: skip
 
 
@@ -60,6 +61,20 @@ class RunResult:
     wall_s: float
     arm_joints: dict[str, Array] = field(default_factory=dict)
     planned_configurations: dict[str, Array] = field(default_factory=dict)
+    safety_active: Array | None = None
+    safety_infeasible: Array | None = None
+
+    @property
+    def steps(self) -> int:
+        """Sampling times run."""
+        return int(self.times_s.shape[0] - 1)
+
+    def safety_active_frac(self) -> Array:
+        """Per robot, the share of sampling times whose command the safety layer changed
+        (NaN with ``safety: off``)."""
+        if self.safety_active is None:
+            return np.full(len(self.robot_names), np.nan)
+        return np.asarray(self.safety_active / max(self.steps, 1))
 
     @property
     def robot_names(self) -> list[str]:
@@ -82,18 +97,25 @@ class RunResult:
             "cycle_ms_median": float(np.median(cyc)),
             "cycle_ms_p95": float(np.percentile(cyc, 95)),
             "solver_failures": self.solver_failures,
+            "safety_active_frac": float(np.mean(self.safety_active_frac())),
+            "safety_infeasible": ""
+            if self.safety_infeasible is None
+            else int(self.safety_infeasible.sum()),
             "wall_s": self.wall_s,
             "error": "",
         }
 
     def robot_rows(self) -> list[dict[str, Any]]:
         rows = []
-        for spec, rm in zip(self.scenario.robots, self.robot_metrics, strict=True):
+        active = self.safety_active_frac()
+        for k, (spec, rm) in enumerate(zip(self.scenario.robots, self.robot_metrics, strict=True)):
             row = asdict(rm)
             row["robot"] = row.pop("name")
+            infeasible = "" if self.safety_infeasible is None else int(self.safety_infeasible[k])
             rows.append(
                 {"scenario": self.scenario.name, "update": self.update, "model": spec.model,
-                 "priority": spec.priority, **row}
+                 "priority": spec.priority, **row, "safety_active_frac": float(active[k]),
+                 "safety_infeasible": infeasible}
             )  # fmt: skip
         return rows
 

@@ -7,7 +7,9 @@ Every sampling time ``dt``:
    :mod:`qpcoord.run.neighbours`);
 2. bases that execute plans get them (:mod:`qpcoord.planning.levels`): the CasADi level
    planner every ``replan_every`` sampling times, highest level first;
-3. every robot gives its nominal command for the sampling time and then executes it.
+3. every robot gives its nominal command for the sampling time; the safety layer
+   (:mod:`qpcoord.safety`, ``safety: on``) turns them into safe ones, changing as few as it
+   can; every robot executes its command.
 
 The run ends when every robot has settled at its goal, or at the time limit. Robot kinds differ
 only behind :class:`~qpcoord.agents.protocol.Agent`; this loop never asks what a robot is.
@@ -27,6 +29,7 @@ from qpcoord.planning.problem import PlannerSettings
 from qpcoord.results.run import RunResult
 from qpcoord.run.neighbours import NeighbourIndex, Snapshot
 from qpcoord.run.recorder import Recorder
+from qpcoord.safety.filter import SafetyFilter, SafetySettings
 from qpcoord.scenario.schema import Scenario
 from qpcoord.world.static import StaticWorld
 
@@ -57,6 +60,8 @@ def solve(
     # How far a way pose can move in this sampling time's updates: exact for the QP (its
     # trust region); the force step alpha |ef + rf| stays below it but deep inside obstacles.
     travel = iterations * m.trust_region * np.sqrt(2.0)
+    settings = SafetySettings(margin_m=m.safety_margin, lookahead_m=m.safety_lookahead)
+    safety = SafetyFilter(world, len(agents), settings) if m.safety else None
     recorder = Recorder(agents)
     recorder.record(0.0)
     recorder.snapshot(0.0)
@@ -79,9 +84,13 @@ def solve(
         horizon = Horizon(t, dt, m.plan_knots, renew)
         requests = [a.plan_request(horizon) for a in agents]
         failures += replan(requests, static_obstacles, t, planners, m.goal_tolerance)
+        commands = [a.command(t, dt) for a in agents]
+        if safety is not None:
+            pairs = zip(agents, commands, strict=True)
+            bodies = [a.safety_body(c, dt, settings.lookahead_m) for a, c in pairs]
+            commands = safety.filter(bodies, commands, dt)
         recorder.cycle_ms.append((time.perf_counter() - cycle_start) * 1e3)
 
-        commands = [a.command(t, dt) for a in agents]
         for a, command in zip(agents, commands, strict=True):
             a.apply(command, t, dt)
 
@@ -91,4 +100,5 @@ def solve(
             recorder.snapshot(step * dt)
         if done:
             break
-    return recorder.result(scenario, update, world, failures, time.perf_counter() - wall_start)
+    wall_s = time.perf_counter() - wall_start
+    return recorder.result(scenario, update, world, failures, wall_s, safety)

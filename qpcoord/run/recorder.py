@@ -15,6 +15,7 @@ from qpcoord.agents.protocol import Agent
 from qpcoord.geometry import Array
 from qpcoord.results.metrics import Geometry, evaluate
 from qpcoord.results.run import RunResult
+from qpcoord.safety.filter import SafetyFilter
 from qpcoord.scenario.schema import Scenario
 from qpcoord.world.static import StaticWorld
 
@@ -63,7 +64,13 @@ class Recorder:
         return out if found else None
 
     def result(
-        self, scenario: Scenario, update: str, world: StaticWorld, failures: int, wall_s: float
+        self,
+        scenario: Scenario,
+        update: str,
+        world: StaticWorld,
+        failures: int,
+        wall_s: float,
+        safety: SafetyFilter | None,
     ) -> RunResult:
         m = scenario.method
         times = np.asarray(self.times)
@@ -107,4 +114,6 @@ class Recorder:
             metrics=run_metrics,
             robot_metrics=robot_metrics,
             wall_s=wall_s,
+            safety_active=None if safety is None else safety.stats.active.copy(),
+            safety_infeasible=None if safety is None else safety.stats.infeasible.copy(),
         )

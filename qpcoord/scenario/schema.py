@@ -122,11 +122,28 @@ class Method(Model):
     )
     plan_knots: int = Field(40, ge=5, description="planning horizon, in sampling times")
     replan_every: int = Field(5, ge=1, description="sampling times between replans")
+    safety: bool = Field(
+        True,
+        description="the safety layer: one barrier QP over all robots every sampling time "
+        "makes contact impossible (on), or the paper's raw method (off)",
+    )
+    safety_margin: NonNegative = Field(
+        0.01, description="safety layer: added to every safety distance (m)"
+    )
+    safety_lookahead: Positive = Field(
+        0.15, description="safety layer: look-ahead distance of a unicycle's controlled point (m)"
+    )
     qp_solver: str = Field(
         "osqp",
         pattern=r"^(osqp|qpsolvers:[a-z_]+)$",
         description="'osqp' (persistent OSQP) or 'qpsolvers:<solver>' through qpsolvers",
     )
+
+    @field_validator("safety", mode="before")
+    @classmethod
+    def _on_off(cls, value: Any) -> Any:
+        """``on``/``off`` (YAML reads unquoted on/off as booleans already)."""
+        return {"on": True, "off": False}.get(value, value) if isinstance(value, str) else value
 
     @field_validator("iterations", mode="before")
     @classmethod

@@ -1,0 +1,174 @@
+r"""How each drive appears to the safety layer: a point, its disc, and the velocities it can take.
+
+The safety QP's variable for robot ``i`` is ``u_i``, the velocity of its point ``P_i`` over the
+next sampling time; each drive says which ``u`` it can realise (a polytope ``G u <= h``), how
+hard it can always brake, and how a safe ``u`` becomes its command.
+
+**Holonomic base** (a double integrator sampled like :class:`~qpcoord.motion.base.HolonomicDrive`:
+``v' = v + a dt``, ``p' = p + v' dt``). ``P`` is the base centre and ``u = v'``; the bounds
+``|u - v| <= a_max dt`` and ``|u| <= v_max`` are discs, replaced by inscribed 16-gons (inside the
+discs, so a safe ``u`` is always a valid command); it brakes at ``a_max cos(pi/16)`` in any
+direction.
+
+**Unicycle** (differential drive, skid steer; ``x' = v cos th, y' = v sin th, th' = w``). Its
+axle cannot move sideways, but the look-ahead point ``P = p + l e(th)``, ``e = (cos th, sin th)``,
+is fully actuated (the Robotarium's near-identity map):
+
+.. math::
+
+    \dot P = M(\theta) \begin{bmatrix} v \\ \omega \end{bmatrix},\quad
+    M = \begin{bmatrix} e & l\,e_\perp \end{bmatrix},\quad
+    \begin{bmatrix} v \\ \omega \end{bmatrix} = M^{-1} \dot P =
+    \begin{bmatrix} e^T \dot P \\ e_\perp^T \dot P / l \end{bmatrix}
+
+so the drive's bounds -- ``|v| <= v_max``, ``|w| <= w_max``, ``|v - v_0| <= a_max dt``,
+``|w - w_0| <= alpha_max dt``, and for skid steer ``|v +- w B/2| <= v_w`` -- are linear in ``u``
+through ``M^{-1}`` (at the present heading). It can always change ``u`` by
+``min(a_max, l alpha_max) dt`` in any direction. The disc around ``P`` grows by ``l`` (it covers
+the footprint whatever the heading) and by the curvature allowance
+``delta = (v_max w_max + l w_max^2) dt^2 / 2``: with ``(v, w)`` held over the step ``P`` moves on an
+arc that stays within ``delta`` of the segment ``P -> P'`` the barrier reasons about.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from qpcoord.geometry import Array
+from qpcoord.motion.base import BaseState
+from qpcoord.motion.command import Command
+from qpcoord.robots.model import Drive, RobotModel
+
+#: Sides of the polygons that stand in for a holonomic base's speed and acceleration discs.
+POLYGON_SIDES = 16
+
+
+@dataclass(frozen=True)
+class SafetyBody:
+    """One robot for one sampling time of the safety layer.
+
+    Attributes:
+        point_m: (2,) the controlled point ``P``.
+        velocity_mps: (2,) ``P``'s present velocity.
+        nominal_mps: (2,) ``P``'s velocity over the step under the nominal command.
+        radius_m: the disc around ``P`` that covers the robot over the step.
+        bounds: ``(G, h)``, the velocities the drive can realise: ``G u <= h``.
+        brake_mps2: the deceleration ``P`` can always achieve, in any direction.
+        speed_max_mps: the largest ``|u|`` the bounds allow.
+        priority: 1 is highest; the lower robot gives way.
+        realise: the robot's command for a safe ``u``.
+    """
+
+    point_m: Array
+    velocity_mps: Array
+    nominal_mps: Array
+    radius_m: float
+    bounds: tuple[Array, Array]
+    brake_mps2: float
+    speed_max_mps: float
+    priority: int
+    realise: Callable[[Array], Command]
+
+    def braking(self, dt_s: float) -> Array:
+        """``u`` that slows ``P`` along its velocity as hard as it always can."""
+        v = self.velocity_mps
+        speed = float(np.linalg.norm(v))
+        if speed <= self.brake_mps2 * dt_s:
+            return np.zeros(2)
+        return np.asarray(v * (1.0 - self.brake_mps2 * dt_s / speed))
+
+
+def inscribed_polygon(
+    centre: Array, radius: float, sides: int = POLYGON_SIDES
+) -> tuple[Array, Array]:
+    """Rows ``G u <= h`` of the regular polygon inscribed in the disc ``|u - centre| <= radius``."""
+    angles = 2.0 * np.pi * (np.arange(sides) + 0.5) / sides
+    G = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    h = G @ centre + radius * np.cos(np.pi / sides)
+    return G, h
+
+
+def holonomic_bounds(model: RobotModel, velocity: Array, dt_s: float) -> tuple[Array, Array]:
+    G1, h1 = inscribed_polygon(velocity, model.a_max_mps2 * dt_s)
+    G2, h2 = inscribed_polygon(np.zeros(2), model.v_max_mps)
+    return np.vstack([G1, G2]), np.concatenate([h1, h2])
+
+
+def holonomic_body(
+    model: RobotModel,
+    state: BaseState,
+    nominal: BaseState,
+    dt_s: float,
+    priority: int,
+    realise: Callable[[Array], Command],
+) -> SafetyBody:
+    """A base that moves in any direction: ``P`` is its centre, ``u`` its next velocity."""
+    velocity = np.asarray(state.vel_mps, float)
+    return SafetyBody(
+        point_m=state.position,
+        velocity_mps=velocity,
+        nominal_mps=(nominal.position - state.position) / dt_s,
+        radius_m=model.radius_m,
+        bounds=holonomic_bounds(model, velocity, dt_s),
+        brake_mps2=model.a_max_mps2 * float(np.cos(np.pi / POLYGON_SIDES)),
+        speed_max_mps=model.v_max_mps,
+        priority=priority,
+        realise=realise,
+    )
+
+
+def look_ahead_map(theta_rad: float, lookahead_m: float) -> tuple[Array, Array]:
+    """``M(theta)`` and its inverse: ``P``'s velocity from ``(v, w)`` and back."""
+    e = np.array([np.cos(theta_rad), np.sin(theta_rad)])
+    e_perp = np.array([-e[1], e[0]])
+    M = np.column_stack([e, lookahead_m * e_perp])
+    M_inv = np.vstack([e, e_perp / lookahead_m])
+    return M, M_inv
+
+
+def unicycle_input_bounds(
+    model: RobotModel, v0: float, w0: float, dt_s: float
+) -> tuple[Array, Array]:
+    """Rows ``B (v, w) <= c``: speed, turn rate, accelerations and skid-steer wheel speeds."""
+    dv, dw = model.a_max_mps2 * dt_s, model.alpha_max_radps2 * dt_s
+    rows = [
+        ([1.0, 0.0], model.v_max_mps), ([-1.0, 0.0], model.v_max_mps),
+        ([0.0, 1.0], model.omega_max_radps), ([0.0, -1.0], model.omega_max_radps),
+        ([1.0, 0.0], v0 + dv), ([-1.0, 0.0], dv - v0),
+        ([0.0, 1.0], w0 + dw), ([0.0, -1.0], dw - w0),
+    ]  # fmt: skip
+    if model.drive is Drive.SKID_STEER and np.isfinite(model.wheel_speed_max_mps):
+        half, v_w = model.track_m / 2.0, model.wheel_speed_max_mps
+        rows += [([s1, s2 * half], v_w) for s1 in (1.0, -1.0) for s2 in (1.0, -1.0)]
+    return np.array([r for r, _ in rows]), np.array([c for _, c in rows])
+
+
+def unicycle_body(
+    model: RobotModel,
+    state: BaseState,
+    nominal: BaseState,
+    dt_s: float,
+    lookahead_m: float,
+    priority: int,
+    realise_inputs: Callable[[Array], Command],
+) -> SafetyBody:
+    """A differential-drive or skid-steer base at its look-ahead point ``P = p + l e``."""
+    M, M_inv = look_ahead_map(state.theta_rad, lookahead_m)
+    B, c = unicycle_input_bounds(model, state.v_mps, state.omega_radps, dt_s)
+    w_max = model.omega_max_radps
+    delta = 0.5 * (model.v_max_mps * w_max + lookahead_m * w_max**2) * dt_s**2
+    e = M[:, 0]
+    return SafetyBody(
+        point_m=state.position + lookahead_m * e,
+        velocity_mps=M @ np.array([state.v_mps, state.omega_radps]),
+        nominal_mps=M @ np.array([nominal.v_mps, nominal.omega_radps]),
+        radius_m=model.radius_m + lookahead_m + delta,
+        bounds=(B @ M_inv, c),
+        brake_mps2=min(model.a_max_mps2, lookahead_m * model.alpha_max_radps2),
+        speed_max_mps=float(np.hypot(model.v_max_mps, lookahead_m * w_max)),
+        priority=priority,
+        realise=lambda u: realise_inputs(M_inv @ u),
+    )
