@@ -7,8 +7,8 @@ hard it can always brake, and how a safe ``u`` becomes its command.
 **Holonomic base** (a double integrator sampled like :class:`~qpcoord.motion.base.HolonomicDrive`:
 ``v' = v + a dt``, ``p' = p + v' dt``). ``P`` is the base centre and ``u = v'``; the bounds
 ``|u - v| <= a_max dt`` and ``|u| <= v_max`` are discs, replaced by inscribed 16-gons (inside the
-discs, so a safe ``u`` is always a valid command); it brakes at ``a_max cos(pi/16)`` in any
-direction.
+discs, so a safe ``u`` is always a valid command); its velocity can change by
+``a_max cos(pi/16) dt`` in any direction in one step.
 
 **Unicycle** (differential drive, skid steer; ``x' = v cos th, y' = v sin th, th' = w``). Its
 axle cannot move sideways, but the look-ahead point ``P = p + l e(th)``, ``e = (cos th, sin th)``,

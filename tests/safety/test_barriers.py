@@ -1,0 +1,139 @@
+"""The barrier math against hand-computed cases, and the unicycle's look-ahead map against
+finite differences and an exact arc."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from qpcoord.motion.base import BaseState
+from qpcoord.robots.catalog import CATALOG
+from qpcoord.safety.barriers import (
+    closing_speed_limit,
+    polygon_normals,
+    reach_gap_m,
+    wall_rows,
+)
+from qpcoord.safety.bodies import (
+    holonomic_body,
+    inscribed_polygon,
+    look_ahead_map,
+    unicycle_body,
+    unicycle_input_bounds,
+)
+
+DT = 0.1
+
+
+def test_head_on_pair_closing_limit_by_hand() -> None:
+    # Gap 1 m, joint braking 2 m/s^2: c^2 = 2*2*(1 - 0.1 c)  ->  c^2 + 0.4 c - 4 = 0.
+    c = closing_speed_limit(1.0, 2.0, DT)
+    assert c == pytest.approx((-0.4 + np.sqrt(0.16 + 16.0)) / 2.0, abs=1e-12)
+    assert c**2 == pytest.approx(2 * 2.0 * (1.0 - DT * c), abs=1e-12)
+
+
+def test_a_pair_at_exactly_its_braking_distance_may_keep_its_speed() -> None:
+    a, c = 1.5, 0.8
+    gap = c**2 / (2 * a) + c * DT  # move one step at c, then brake to rest in what is left
+    assert closing_speed_limit(gap, a, DT) == pytest.approx(c, abs=1e-12)
+    assert closing_speed_limit(0.0, a, DT) == 0.0
+    assert closing_speed_limit(-0.3, a, DT) == 0.0  # inside the margins: no closer
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_braking_from_the_limit_never_touches(seed: int) -> None:
+    """Invariance: at c = c_max(g), braking keeps c <= c_max and the gap >= 0 to rest."""
+    rng = np.random.default_rng(seed)
+    for gap, a in zip(rng.uniform(0.0, 3.0, 50), rng.uniform(0.3, 4.0, 50), strict=True):
+        c = float(closing_speed_limit(gap, a, DT))
+        while c > 0.0:
+            gap -= c * DT
+            assert gap >= -1e-12
+            c = max(c - a * DT, 0.0)
+            assert c <= float(closing_speed_limit(gap, a, DT)) + 1e-9
+
+
+def test_a_row_never_binds_beyond_its_reach() -> None:
+    v, a = 1.6, 2.0
+    assert closing_speed_limit(reach_gap_m(v, a, DT), a, DT) == pytest.approx(v)
+
+
+def test_a_robot_approaching_the_walls() -> None:
+    gaps, normals = wall_rows(np.array([[-4.5, 1.0]]), np.array([-5.0, -3.0, 5.0, 3.0]))
+    np.testing.assert_allclose(gaps, [[0.5, 4.0, 9.5, 2.0]])
+    np.testing.assert_allclose(normals[0], [1.0, 0.0])  # moving +x moves away from xmin
+
+
+def test_a_polygon_corner_repels_along_the_diagonal() -> None:
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    d, n = polygon_normals(np.array([[1.3, 1.4], [0.5, 0.4]]), square)
+    np.testing.assert_allclose(d[0], 0.5)
+    np.testing.assert_allclose(n[0], [0.6, 0.8])
+    assert d[1] == pytest.approx(-0.4) and n[1] == pytest.approx([0.0, -1.0])  # inside: out
+
+
+def test_the_inscribed_polygon_stays_inside_its_disc() -> None:
+    G, h = inscribed_polygon(np.array([0.3, -0.2]), 0.5)
+    angles = np.linspace(0, 2 * np.pi, 721)
+    for r in (0.5 * np.cos(np.pi / 16), 0.5):
+        points = np.array([0.3, -0.2]) + r * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        inside = np.all(points @ G.T <= h + 1e-12, axis=1)
+        assert inside.all() if r < 0.5 else not inside.all()
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.7, -2.4])
+def test_the_look_ahead_map_matches_finite_differences(theta: float) -> None:
+    l, v, w, h = 0.15, 0.6, 1.3, 1e-7
+    M, M_inv = look_ahead_map(theta, l)
+
+    def point(t: float) -> np.ndarray:  # the exact unicycle, P = p + l e(theta)
+        th = theta + w * t
+        p = np.array([v / w * (np.sin(th) - np.sin(theta)), -v / w * (np.cos(th) - np.cos(theta))])
+        return p + l * np.array([np.cos(th), np.sin(th)])
+
+    fd = (point(h) - point(-h)) / (2 * h)
+    np.testing.assert_allclose(M @ [v, w], fd, atol=1e-7)
+    np.testing.assert_allclose(M_inv @ M, np.eye(2), atol=1e-12)
+
+
+def test_the_curvature_allowance_covers_the_arc_of_a_step() -> None:
+    model = CATALOG["scout2"]
+    state = BaseState(0.0, 0.0, 0.3, v_mps=model.v_max_mps, omega_radps=model.omega_max_radps)
+    body = unicycle_body(model, state, state, DT, 0.15, 1, lambda u: None)  # type: ignore[arg-type,return-value]
+    delta = body.radius_m - model.radius_m - 0.15
+    u = body.nominal_mps
+    worst = 0.0
+    for t in np.linspace(0.0, DT, 51):
+        th = 0.3 + model.omega_max_radps * t
+        v, w = model.v_max_mps, model.omega_max_radps
+        p = np.array([v / w * (np.sin(th) - np.sin(0.3)), -v / w * (np.cos(th) - np.cos(0.3))])
+        P = p + 0.15 * np.array([np.cos(th), np.sin(th)])
+        worst = max(worst, float(np.linalg.norm(P - (body.point_m + u * t))))
+    assert 0.5 * delta < worst <= delta  # tight, and enough
+
+
+@pytest.mark.parametrize("model", ["scout2", "bullwinkle"])
+def test_a_velocity_inside_the_unicycle_bounds_is_a_valid_command(model: str) -> None:
+    m = CATALOG[model]
+    state = BaseState(0.0, 0.0, 0.4, v_mps=0.2, omega_radps=-0.3)
+    body = unicycle_body(m, state, state, DT, 0.15, 1, lambda u: None)  # type: ignore[arg-type,return-value]
+    G, h = body.bounds
+    _, M_inv = look_ahead_map(0.4, 0.15)
+    B, c = unicycle_input_bounds(m, 0.2, -0.3, DT)
+    rng = np.random.default_rng(1)
+    for u in rng.uniform(-1.5, 1.5, (2000, 2)):
+        if np.all(G @ u <= h):
+            assert np.all(B @ (M_inv @ u) <= c + 1e-12)
+
+
+def test_a_holonomic_body_brakes_inside_its_bounds() -> None:
+    m = CATALOG["xavier"]
+    state = BaseState(0.0, 0.0, 0.0, vel_mps=(0.5, 0.2), v_mps=0.54)
+    body = holonomic_body(m, state, state, DT, 1, lambda u: None)  # type: ignore[arg-type,return-value]
+    G, h = body.bounds
+    acceleration = slice(0, 16)  # the first polygon: |u - v| <= a_max dt
+    for angle in np.linspace(0, 2 * np.pi, 36, endpoint=False):
+        n = np.array([np.cos(angle), np.sin(angle)])
+        u = body.velocity_mps - body.brake_mps2 * DT * n
+        assert np.all(G[acceleration] @ u <= h[acceleration] + 1e-12)
+    assert np.all(G @ body.braking(DT) <= h + 1e-12)  # braking toward rest: every bound
