@@ -27,7 +27,8 @@ still stop in the gap left,
 
     c^2 \le 2 a (g - c\,dt) \iff c \le c_{max}(g) = -a\,dt + \sqrt{a^2 dt^2 + 2 a g},
 
-a row linear in the inputs: :math:`n^T (u_i - u_j) \ge -c_{max}(g)`. It implies
+a row linear in the inputs: :math:`n^T (u_i - u_j) \ge -c_{max}(g)` (with drift,
+:func:`closing_speed_bound`). It implies
 ``g - c dt >= c^2 / 2a >= 0``: no contact during the step, in continuous time. It is invariant
 under braking: if ``c <= c_max(g)`` and the pair then brakes, ``c' = c - a dt`` and
 ``g' >= g - c dt`` give ``c'^2 + 2 a dt c' = c^2 - a^2 dt^2 <= 2 a (g - c dt) <= 2 a g'``, so
@@ -54,6 +55,22 @@ def closing_speed_limit(gap_m: Array | float, brake_mps2: Array | float, dt_s: f
     g = np.maximum(np.asarray(gap_m, float), 0.0)
     a = np.asarray(brake_mps2, float)
     return np.asarray(-a * dt_s + np.sqrt((a * dt_s) ** 2 + 2.0 * a * g))
+
+
+def closing_speed_bound(
+    gap_m: Array | float, drift_m: Array | float, brake_mps2: Array | float, dt_s: float
+) -> Array:
+    """The row's bound on the closing speed when the points may drift ``drift_m`` off their
+    segments over the step (a unicycle's arc, see :mod:`qpcoord.safety.bodies`):
+    ``c_max(g - delta)`` while ``g >= delta``; below, ``(g - delta) / dt`` -- part the pair just
+    enough that the gap at the next sample stays >= 0 -- and ``-delta / dt`` once ``g < 0``
+    (the gap never shrinks). The gap at every sample then stays >= 0 whenever the row holds,
+    and so does the gap of the true footprints in between (they lie inside the discs)."""
+    g = np.asarray(gap_m, float)
+    delta = np.asarray(drift_m, float)
+    braking = closing_speed_limit(g - delta, brake_mps2, dt_s)
+    inside = np.where(g < 0.0, -delta, g - delta) / dt_s
+    return np.asarray(np.where(g >= delta, braking, inside))
 
 
 def reach_gap_m(speed_mps: Array | float, brake_mps2: Array | float, dt_s: float) -> Array:

@@ -25,9 +25,11 @@ so the drive's bounds -- ``|v| <= v_max``, ``|w| <= w_max``, ``|v - v_0| <= a_ma
 ``|w - w_0| <= alpha_max dt``, and for skid steer ``|v +- w B/2| <= v_w`` -- are linear in ``u``
 through ``M^{-1}`` (at the present heading). It can always change ``u`` by
 ``min(a_max, l alpha_max) dt`` in any direction. The disc around ``P`` grows by ``l`` (it covers
-the footprint whatever the heading) and by the curvature allowance
-``delta = (v_max w_max + l w_max^2) dt^2 / 2``: with ``(v, w)`` held over the step ``P`` moves on an
-arc that stays within ``delta`` of the segment ``P -> P'`` the barrier reasons about.
+the footprint whatever the heading). With ``(v, w)`` held over the step ``P`` moves on an arc,
+``|P''| <= |v w| + l w^2``, so it strays at most the drift
+``delta = (v_top w_top + l w_top^2) dt^2 / 2`` from the segment ``P -> P + u dt`` the barrier
+reasons about (``v_top``, ``w_top``: the largest speed and turn rate reachable this step); the
+barrier rows absorb it (:func:`~qpcoord.safety.barriers.closing_speed_bound`).
 """
 
 from __future__ import annotations
@@ -54,7 +56,8 @@ class SafetyBody:
         point_m: (2,) the controlled point ``P``.
         velocity_mps: (2,) ``P``'s present velocity.
         nominal_mps: (2,) ``P``'s velocity over the step under the nominal command.
-        radius_m: the disc around ``P`` that covers the robot over the step.
+        radius_m: the disc around ``P`` that covers the robot's footprint.
+        drift_m: how far ``P`` can stray from the segment ``P -> P + u dt`` over the step.
         bounds: ``(G, h)``, the velocities the drive can realise: ``G u <= h``.
         brake_mps2: the deceleration ``P`` can always achieve, in any direction.
         speed_max_mps: the largest ``|u|`` the bounds allow.
@@ -66,6 +69,7 @@ class SafetyBody:
     velocity_mps: Array
     nominal_mps: Array
     radius_m: float
+    drift_m: float
     bounds: tuple[Array, Array]
     brake_mps2: float
     speed_max_mps: float
@@ -112,6 +116,7 @@ def holonomic_body(
         velocity_mps=velocity,
         nominal_mps=(nominal.position - state.position) / dt_s,
         radius_m=model.radius_m,
+        drift_m=0.0,
         bounds=holonomic_bounds(model, velocity, dt_s),
         brake_mps2=model.a_max_mps2 * float(np.cos(np.pi / POLYGON_SIDES)),
         speed_max_mps=model.v_max_mps,
@@ -158,14 +163,17 @@ def unicycle_body(
     """A differential-drive or skid-steer base at its look-ahead point ``P = p + l e``."""
     M, M_inv = look_ahead_map(state.theta_rad, lookahead_m)
     B, c = unicycle_input_bounds(model, state.v_mps, state.omega_radps, dt_s)
+    # The largest speed and turn rate this step can reach bound the arc's drift.
+    v_top = min(model.v_max_mps, abs(state.v_mps) + model.a_max_mps2 * dt_s)
+    w_top = min(model.omega_max_radps, abs(state.omega_radps) + model.alpha_max_radps2 * dt_s)
     w_max = model.omega_max_radps
-    delta = 0.5 * (model.v_max_mps * w_max + lookahead_m * w_max**2) * dt_s**2
     e = M[:, 0]
     return SafetyBody(
         point_m=state.position + lookahead_m * e,
         velocity_mps=M @ np.array([state.v_mps, state.omega_radps]),
         nominal_mps=M @ np.array([nominal.v_mps, nominal.omega_radps]),
-        radius_m=model.radius_m + lookahead_m + delta,
+        radius_m=model.radius_m + lookahead_m,
+        drift_m=0.5 * (v_top * w_top + lookahead_m * w_top**2) * dt_s**2,
         bounds=(B @ M_inv, c),
         brake_mps2=min(model.a_max_mps2, lookahead_m * model.alpha_max_radps2),
         speed_max_mps=float(np.hypot(model.v_max_mps, lookahead_m * w_max)),

@@ -44,7 +44,7 @@ from scipy.spatial import cKDTree
 from qpcoord.geometry import Array
 from qpcoord.motion.command import Command
 from qpcoord.safety.barriers import (
-    closing_speed_limit,
+    closing_speed_bound,
     disc_normals,
     polygon_normals,
     reach_gap_m,
@@ -123,6 +123,7 @@ def barrier_rows(bodies: Sequence[SafetyBody], world: StaticWorld, dt_s: float,
     rho = np.array([b.radius_m for b in bodies]) + settings.margin_m
     brake = np.array([b.brake_mps2 for b in bodies])
     vmax = np.array([b.speed_max_mps for b in bodies])
+    drift = np.array([b.drift_m for b in bodies])
     f = settings.reach_factor
     parts: list[tuple[NDArray[Any], NDArray[Any], Array, Array]] = []
     if len(bodies) > 1:
@@ -134,16 +135,16 @@ def barrier_rows(bodies: Sequence[SafetyBody], world: StaticWorld, dt_s: float,
             d = np.linalg.norm(rel, axis=1)
             gap = d - rho[i] - rho[j]
             a = brake[i] + brake[j]
-            keep = gap < f * reach_gap_m(vmax[i] + vmax[j], a, dt_s)
+            keep = gap < f * reach_gap_m(vmax[i] + vmax[j], a, dt_s) + drift[i] + drift[j]
             n = rel / np.maximum(d, 1e-12)[:, None]
-            lo = -closing_speed_limit(gap, a, dt_s)
+            lo = -closing_speed_bound(gap, drift[i] + drift[j], a, dt_s)
             parts.append((i[keep], j[keep], n[keep], lo[keep]))
-    reach = f * reach_gap_m(vmax, brake, dt_s)
+    reach = f * reach_gap_m(vmax, brake, dt_s) + drift
     robots = np.arange(len(bodies))
 
     def obstacle(gap: Array, n: Array) -> None:
         keep = gap < reach
-        lo = -closing_speed_limit(gap, brake, dt_s)
+        lo = -closing_speed_bound(gap, drift, brake, dt_s)
         parts.append((robots[keep], np.full(int(keep.sum()), -1), n[keep], lo[keep]))
 
     if world.circle_radii_m.size:

@@ -9,6 +9,7 @@ import pytest
 from qpcoord.motion.base import BaseState
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.safety.barriers import (
+    closing_speed_bound,
     closing_speed_limit,
     polygon_normals,
     reach_gap_m,
@@ -53,6 +54,17 @@ def test_braking_from_the_limit_never_touches(seed: int) -> None:
             assert c <= float(closing_speed_limit(gap, a, DT)) + 1e-9
 
 
+@pytest.mark.parametrize("gap", [0.5, 0.02, 0.005, -0.01])
+def test_with_drift_the_gap_at_the_next_sample_stays_non_negative(gap: float) -> None:
+    """Moving at the bound, then straying the whole drift inward, leaves a gap >= 0 (or, once
+    inside, no smaller a gap than before)."""
+    delta, a = 0.01, 0.5
+    c = float(closing_speed_bound(gap, delta, a, DT))
+    after = gap - c * DT - delta
+    assert after >= -1e-12 if gap >= 0.0 else after >= gap - 1e-12
+    assert c <= float(closing_speed_limit(gap, a, DT))  # never looser than without drift
+
+
 def test_a_row_never_binds_beyond_its_reach() -> None:
     v, a = 1.6, 2.0
     assert closing_speed_limit(reach_gap_m(v, a, DT), a, DT) == pytest.approx(v)
@@ -83,13 +95,13 @@ def test_the_inscribed_polygon_stays_inside_its_disc() -> None:
 
 @pytest.mark.parametrize("theta", [0.0, 0.7, -2.4])
 def test_the_look_ahead_map_matches_finite_differences(theta: float) -> None:
-    l, v, w, h = 0.15, 0.6, 1.3, 1e-7
-    M, M_inv = look_ahead_map(theta, l)
+    ahead, v, w, h = 0.15, 0.6, 1.3, 1e-7
+    M, M_inv = look_ahead_map(theta, ahead)
 
     def point(t: float) -> np.ndarray:  # the exact unicycle, P = p + l e(theta)
         th = theta + w * t
         p = np.array([v / w * (np.sin(th) - np.sin(theta)), -v / w * (np.cos(th) - np.cos(theta))])
-        return p + l * np.array([np.cos(th), np.sin(th)])
+        return p + ahead * np.array([np.cos(th), np.sin(th)])
 
     fd = (point(h) - point(-h)) / (2 * h)
     np.testing.assert_allclose(M @ [v, w], fd, atol=1e-7)
@@ -100,7 +112,7 @@ def test_the_curvature_allowance_covers_the_arc_of_a_step() -> None:
     model = CATALOG["scout2"]
     state = BaseState(0.0, 0.0, 0.3, v_mps=model.v_max_mps, omega_radps=model.omega_max_radps)
     body = unicycle_body(model, state, state, DT, 0.15, 1, lambda u: None)  # type: ignore[arg-type,return-value]
-    delta = body.radius_m - model.radius_m - 0.15
+    delta = body.drift_m
     u = body.nominal_mps
     worst = 0.0
     for t in np.linspace(0.0, DT, 51):
