@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from qpcoord.agents.planar import moved_holonomic
 from qpcoord.motion.base import BaseState
 from qpcoord.motion.command import Command
 from qpcoord.results.metrics import pair_clearance
@@ -26,7 +27,7 @@ def body(state: BaseState, velocity: np.ndarray, priority: int = 1) -> SafetyBod
     nominal = BaseState(float(p[0]), float(p[1]), 0.0, (float(velocity[0]), float(velocity[1])))
     return holonomic_body(
         XAVIER, state, nominal, DT, priority,
-        lambda u: Command(BaseState(*(state.position + u * DT), 0.0, (float(u[0]), float(u[1])))),
+        lambda u: Command(moved_holonomic(state, nominal, u, DT)),
     )  # fmt: skip
 
 
