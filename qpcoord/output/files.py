@@ -36,6 +36,7 @@ def save_run(
             "chord_time_s": result.chord_times_s,
             "chords": result.chords,
             "cycle_ms": result.cycle_ms,
+            "safety_ms": result.safety_ms,
             "robots": np.array(result.robot_names),
             **{f"arm_joints_{name}": q for name, q in result.arm_joints.items()},
             **{f"planned_{name}": q for name, q in result.planned_configurations.items()},

@@ -42,7 +42,10 @@ class RunResult:
         poses: (T, R, 3) base poses ``x, y, theta`` of every robot, in scenario order.
         chord_times_s: (S,) times of the chord snapshots.
         chords: (S, R, M+2, 2) chord snapshots.
-        cycle_ms: (T-1,) compute time of the chord updates of each sampling time.
+        cycle_ms: (T-1,) compute time of each sampling time (updates, planner, safety layer).
+        safety_active, safety_infeasible: per robot, sampling times whose command the safety
+            layer changed, and those it found infeasible (``None`` with ``safety: off``).
+        safety_ms: (T-1,) the safety layer's compute time per sampling time (empty if off).
         arm_joints: per manipulator (by robot name), its arm joints at every sample (T, n).
         planned_configurations: per manipulator, the configuration its plan had for every
             sample (T, 3 + n); the executed one where the robot follows its chord itself.
@@ -63,6 +66,7 @@ class RunResult:
     planned_configurations: dict[str, Array] = field(default_factory=dict)
     safety_active: Array | None = None
     safety_infeasible: Array | None = None
+    safety_ms: Array = field(default_factory=lambda: np.zeros(0))
 
     @property
     def steps(self) -> int:

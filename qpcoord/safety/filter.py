@@ -60,7 +60,7 @@ CHANGED_TOLERANCE = 1e-6
 #: Weight of the barrier slacks in the braking fallback, relative to the largest robot weight.
 SLACK_WEIGHT = 1e4
 OSQP_SETTINGS: dict[str, Any] = {
-    "eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 20000, "polishing": False, "verbose": False,
+    "eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 20000, "polishing": False, "verbose": False,
 }  # fmt: skip
 
 
@@ -75,6 +75,9 @@ class SafetySettings:
         weight_ratio: how much more a robot one priority level higher weighs.
         max_weight_levels: levels beyond which weights stop growing (conditioning).
         reach_factor: rows are kept this many times beyond where they could bind.
+        brake_share: the share of a robot's braking capacity one row may count on; the rest
+            is left for the other rows it is in (a robot between two converging neighbours
+            cannot brake along both normals at once).
     """
 
     margin_m: float = 0.01
@@ -82,6 +85,7 @@ class SafetySettings:
     weight_ratio: float = 10.0
     max_weight_levels: int = 4
     reach_factor: float = 1.5
+    brake_share: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -111,6 +115,7 @@ class SafetyStats:
     active: Array
     infeasible: Array
     steps: int = 0
+    filter_ms: list[float] = field(default_factory=list)
     qp_ms: list[float] = field(default_factory=list)
     setups: int = 0
     updates: int = 0
@@ -121,7 +126,7 @@ def barrier_rows(bodies: Sequence[SafetyBody], world: StaticWorld, dt_s: float,
     """Every row that could bind this step, pairs first, then obstacles and walls."""
     P = np.array([b.point_m for b in bodies])
     rho = np.array([b.radius_m for b in bodies]) + settings.margin_m
-    brake = np.array([b.brake_mps2 for b in bodies])
+    brake = settings.brake_share * np.array([b.brake_mps2 for b in bodies])
     vmax = np.array([b.speed_max_mps for b in bodies])
     drift = np.array([b.drift_m for b in bodies])
     f = settings.reach_factor
@@ -190,9 +195,18 @@ def components(n: int, rows: Rows) -> Array:
 class SafetyFilter:
     """Turns nominal commands into safe ones; one per run (it keeps its solver)."""
 
-    def __init__(self, world: StaticWorld, robots: int, settings: SafetySettings | None = None):
+    def __init__(
+        self,
+        world: StaticWorld,
+        robots: int,
+        settings: SafetySettings | None = None,
+        *,
+        reuse_solver: bool = True,
+    ) -> None:
+        """``reuse_solver=False`` sets OSQP up for every QP (for the benchmark: same result)."""
         self.world = world
         self.settings = settings or SafetySettings()
+        self.reuse_solver = reuse_solver
         self.stats = SafetyStats(np.zeros(robots, int), np.zeros(robots, int))
         self._solver: osqp.OSQP | None = None
         self._key: tuple[Any, ...] | None = None
@@ -201,6 +215,15 @@ class SafetyFilter:
         self, bodies: Sequence[SafetyBody], commands: Sequence[Command], dt_s: float
     ) -> list[Command]:
         """The safe command of every robot (the nominal one wherever it is safe)."""
+        start = time.perf_counter()
+        try:
+            return self._filter(bodies, commands, dt_s)
+        finally:
+            self.stats.filter_ms.append((time.perf_counter() - start) * 1e3)
+
+    def _filter(
+        self, bodies: Sequence[SafetyBody], commands: Sequence[Command], dt_s: float
+    ) -> list[Command]:
         self.stats.steps += 1
         nominal = np.array([b.nominal_mps for b in bodies])
         rows = barrier_rows(bodies, self.world, dt_s, self.settings)
@@ -276,7 +299,7 @@ class SafetyFilter:
         P = sp.diags(diag, format="csc")
         q = np.concatenate([-np.repeat(w, 2) * target.ravel(), np.zeros(slack)])
         key = (tuple(chosen), tuple(sizes), tuple(r_i), tuple(r_j), slack)
-        if self._solver is not None and key == self._key:
+        if self.reuse_solver and self._solver is not None and key == self._key:
             self._solver.update(q=q, l=lo, u=up, Px=P.data, Ax=A.data)
             self.stats.updates += 1
         else:
