@@ -10,6 +10,7 @@ from qpcoord.errors import QpcoordError, ScenarioError, UnsupportedError
 from qpcoord.results.run import RunResult
 from qpcoord.run.coordinator import solve
 from qpcoord.scenario import Scenario, load_scenario, parse_scenario
+from qpcoord.version import __version__
 
 __all__ = [
     "QpcoordError",
@@ -17,8 +18,8 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "UnsupportedError",
+    "__version__",
     "load_scenario",
     "parse_scenario",
     "solve",
 ]
-__version__ = "0.1.0"

@@ -19,7 +19,7 @@ PACKAGE = ROOT / "qpcoord"
 
 #: Rank of each top-level part: a part may import only parts of a lower rank (and itself).
 RANKS = {
-    "geometry": 0, "errors": 0,
+    "geometry": 0, "errors": 0, "version": 0,
     "world": 1, "robots": 1,
     "scenario": 2, "chords": 2,
     "updates": 3, "motion": 3,

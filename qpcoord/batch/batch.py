@@ -26,7 +26,7 @@ from typing import Any
 from qpcoord.batch.executors import DaskExecutor, Executor, LocalPool
 from qpcoord.errors import QpcoordError, RunTimeout, ScenarioError, UnsupportedError
 from qpcoord.output.files import save_run, write_tables
-from qpcoord.results.run import RUN_COLUMNS
+from qpcoord.results.run import RUN_COLUMNS, run_key
 from qpcoord.run.coordinator import solve
 from qpcoord.scenario import Scenario, load_scenario
 
@@ -115,19 +115,23 @@ def _from_json(value: Any) -> Any:
     return math.nan if value is None else value
 
 
-def completed(task: Task) -> TaskOutcome | None:
-    """The outcome stored in a task's complete folder, or ``None``."""
+def completed(task: Task) -> tuple[TaskOutcome | None, str]:
+    """The outcome stored in a task's complete folder and ``""``, or ``None`` and why it must
+    run again (``""`` when it never ran)."""
     summary = task.folder / "summary.json"
     if not summary.is_file():
-        return None
+        return None, ""
     try:
         data = json.loads(summary.read_text())
         run_row = {k: _from_json(data["run"].get(k)) for k in RUN_COLUMNS}
         run_row["error"] = ""
         robot_rows = [{k: _from_json(v) for k, v in row.items()} for row in data["robots"]]
-    except (OSError, ValueError, KeyError, TypeError):
-        return None
-    return TaskOutcome(task, run_row, robot_rows)
+        stored_key = data.get("key")
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None, "its summary.json is unreadable"
+    if stored_key != run_key(task.scenario, task.update):
+        return None, "the scenario, the update or qpcoord changed since it ran"
+    return TaskOutcome(task, run_row, robot_rows), ""
 
 
 def _remove_leftovers(out_dir: Path) -> None:
@@ -243,11 +247,13 @@ def run_batch(
     _remove_leftovers(out)
     to_run: list[Task] = []
     for task in tasks:
-        stored = completed(task) if resume else None
+        stored, why = completed(task) if resume else (None, "")
         if stored is not None:
             outcome.add(stored)
             outcome.resumed += 1
         else:
+            if why:
+                log(f"resume: {task.scenario.name} [{task.update}] runs again: {why}")
             to_run.append(task)
     if resume and outcome.resumed:
         log(f"resume: {outcome.resumed} run(s) complete in {out}, {len(to_run)} to run")
@@ -256,10 +262,21 @@ def run_batch(
         own = executor is None
         executor = executor or make_executor(1 if len(to_run) == 1 else None, None, None)
         progress = Progress(len(to_run), log, sys.stderr.isatty() if tty is None else tty)
+        reported: set[tuple[str, str]] = set()
         try:
             for result in executor.run(run_task, to_run, _crashed):
                 outcome.add(result)
                 progress(result)
+                reported.add((result.task.scenario.name, result.task.update))
+        except BaseException:
+            # Interrupted: keep every run that completed, leave only complete run folders.
+            _remove_leftovers(out)
+            for task in to_run:
+                stored, _ = completed(task)
+                if stored is not None and (task.scenario.name, task.update) not in reported:
+                    outcome.add(stored)
+            write_tables(out, outcome.run_rows, outcome.robot_rows)
+            raise
         finally:
             if own:
                 executor.close()

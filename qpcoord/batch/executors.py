@@ -9,6 +9,9 @@ retries a task on another worker and then reports it as crashed (``KilledWorker`
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
+import threading
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -31,8 +34,41 @@ class Executor(Protocol):
     def close(self) -> None: ...
 
 
+#: How often a worker checks that the batch that started it is still alive (s).
+PARENT_POLL_S = 0.5
+
+
+def _exit_with_parent(parent: int) -> None:
+    """Pool initializer: end this worker when its parent dies, whatever killed it (a worker
+    re-parented to init would otherwise idle for ever)."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel what has not started and end the workers now (an interrupted batch)."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=5.0)
+        if process.is_alive():
+            process.kill()
+
+
 class LocalPool:
-    """``concurrent.futures.ProcessPoolExecutor`` with ``workers`` processes (fork start)."""
+    """``concurrent.futures.ProcessPoolExecutor`` with ``workers`` processes (fork start).
+
+    Workers exit within ``PARENT_POLL_S`` when the batch process dies, and an interrupted
+    batch (Ctrl-C, SIGTERM) ends them before it returns.
+    """
 
     def __init__(self, workers: int) -> None:
         self.workers = max(1, workers)
@@ -42,10 +78,10 @@ class LocalPool:
         self, fn: Callable[[T], R], tasks: list[T], crashed: Callable[[T, str], R]
     ) -> Iterator[R]:
         pending = list(tasks)
-        context = mp.get_context("fork")
-        with ProcessPoolExecutor(max_workers=self.workers, mp_context=context) as pool:
+        broken: list[T] = []
+        pool = self._pool(self.workers)
+        try:
             futures: dict[Future[R], T] = {pool.submit(fn, t): t for t in pending}
-            broken: list[T] = []
             while futures:
                 done, _ = wait(futures, return_when=FIRST_COMPLETED)
                 for future in done:
@@ -54,13 +90,28 @@ class LocalPool:
                         yield future.result()
                     except BrokenProcessPool:
                         broken.append(task)
+        except BaseException:
+            _stop(pool)
+            raise
+        pool.shutdown(wait=True)
         # A dead worker breaks the whole pool; rerun what was in flight, one task a process.
         for task in broken:
-            with ProcessPoolExecutor(max_workers=1, mp_context=context) as solo:
-                try:
-                    yield solo.submit(fn, task).result()
-                except BrokenProcessPool:
-                    yield crashed(task, "worker process died")
+            solo = self._pool(1)
+            try:
+                yield solo.submit(fn, task).result()
+            except BrokenProcessPool:
+                yield crashed(task, "worker process died")
+            except BaseException:
+                _stop(solo)
+                raise
+            solo.shutdown(wait=True)
+
+    @staticmethod
+    def _pool(workers: int) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(
+            max_workers=workers, mp_context=mp.get_context("fork"),
+            initializer=_exit_with_parent, initargs=(os.getpid(),),
+        )  # fmt: skip
 
     def close(self) -> None:
         return None

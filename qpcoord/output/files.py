@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from qpcoord.geometry import Array
-from qpcoord.results.run import ROBOT_COLUMNS, RUN_COLUMNS, RunResult
+from qpcoord.results.run import ROBOT_COLUMNS, RUN_COLUMNS, RunResult, run_key
 
 
 def save_run(
@@ -43,6 +43,7 @@ def save_run(
         }
         np.savez_compressed(tmp / "trajectory.npz", allow_pickle=False, **arrays)
         summary = {
+            "key": run_key(result.scenario, result.update),
             "run": result.run_row(),
             "robots": result.robot_rows(),
             "scenario": result.scenario.model_dump(),
@@ -133,11 +134,30 @@ def markdown_text(rows: list[dict[str, Any]], columns: tuple[str, ...]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _key(row: dict[str, Any]) -> tuple[str, str]:
+    return (str(row["scenario"]), str(row["update"]))
+
+
+def read_table(path: Path) -> list[dict[str, Any]]:
+    """The rows of a table written by :func:`write_tables`, as text; none if it is missing."""
+    if not path.is_file():
+        return []
+    with path.open(newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
 def write_tables(
     out_dir: str | Path, run_rows: list[dict[str, Any]], robot_rows: list[dict[str, Any]]
 ) -> None:
-    """``runs.csv``, ``runs.md`` and ``robots.csv`` in ``out_dir``, sorted by scenario, update."""
+    """``runs.csv``, ``runs.md`` and ``robots.csv`` in ``out_dir``, sorted by scenario, update.
+
+    Rows already in ``out_dir`` for other (scenario, update) pairs are kept, so a later run
+    into the same folder -- even one of a file that turns out invalid -- loses no earlier row.
+    """
     out = Path(out_dir)
+    mine = {_key(r) for r in run_rows}
+    run_rows = [r for r in read_table(out / "runs.csv") if _key(r) not in mine] + run_rows
+    robot_rows = [r for r in read_table(out / "robots.csv") if _key(r) not in mine] + robot_rows
 
     def key(r: dict[str, Any]) -> tuple[str, str, str]:
         return (str(r["scenario"]), str(r["update"]), str(r.get("robot", "")))

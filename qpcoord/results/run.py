@@ -7,6 +7,8 @@ one.
 
 from __future__ import annotations
 
+import hashlib
+import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -16,6 +18,7 @@ import numpy as np
 from qpcoord.geometry import Array
 from qpcoord.results.metrics import RobotMetrics, RunMetrics
 from qpcoord.scenario.schema import Scenario
+from qpcoord.version import __version__
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -31,6 +34,13 @@ ROBOT_COLUMNS = (
     "path_length_m", "path_ratio", "min_clearance_m", "jerk", "ee_line_dev_max_m",
     "tracking_err_max_m", "ee_plan_dev_max_m", "safety_active_frac", "safety_infeasible",
 )  # fmt: skip
+
+
+def run_key(scenario: Scenario, update: str) -> str:
+    """What makes a run's result: the scenario's content, the update and qpcoord's version
+    (a hash; a stored run with another key is stale)."""
+    content = json.dumps(scenario.model_dump(mode="json"), sort_keys=True)
+    return hashlib.sha256(f"{content}\n{update}\n{__version__}".encode()).hexdigest()
 
 
 @dataclass(frozen=True)

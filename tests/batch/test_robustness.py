@@ -1,0 +1,121 @@
+"""What a user must never lose or be left with: earlier rows, stale resumes, live workers."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+
+from qpcoord import load_scenario
+from qpcoord.cli import main
+from qpcoord.scenario.generate import write
+from tests.conftest import PAPER
+
+CLI = [sys.executable, "-m", "qpcoord.cli"]
+
+
+def rows(path: Path) -> dict[tuple[str, str], dict[str, str]]:
+    with path.open() as f:
+        return {(r["scenario"], r["update"]): r for r in csv.DictReader(f)}
+
+
+def scenes(folder: Path, count: int, robots: int = 2) -> Path:
+    for seed in range(count):
+        write("random", robots, seed, folder, model="xavier")
+    return folder
+
+
+def test_a_bad_file_keeps_the_earlier_rows(tmp_path: Path) -> None:
+    out = tmp_path / "R"
+    assert (
+        main(["solve", str(PAPER / "fig7_basic.yaml"), "--update", "force", "--out", str(out)]) == 0
+    )
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nworld: {bounds: [0, 0, 1, 1]}\nrobots: []\n")
+    assert main(["solve", str(bad), "--out", str(out)]) == 2
+    table = rows(out / "runs.csv")
+    assert table[("fig7-basic", "force")]["success"] == "yes"
+    assert any(str(bad) in key[0] for key in table)  # and the error row, beside it
+    robots = len(load_scenario(PAPER / "fig7_basic.yaml").robots)
+    with (out / "robots.csv").open() as f:
+        assert sum(r["scenario"] == "fig7-basic" for r in csv.DictReader(f)) == robots
+
+
+def test_resume_reruns_what_changed_and_what_is_corrupt(tmp_path: Path) -> None:
+    src, out = scenes(tmp_path / "in", 3), tmp_path / "out"
+    cmd = [*CLI, "batch", str(src), "--out", str(out), "--workers", "1", "--update", "force"]
+    assert subprocess.run(cmd, capture_output=True).returncode == 0
+    files = sorted(src.glob("*.yaml"))
+    changed = files[0].read_text().replace("limit: ", "limit: 1")  # a longer limit
+    assert changed != files[0].read_text()
+    files[0].write_text(changed)
+    summaries = sorted(out.glob("*/force/summary.json"))
+    summaries[1].write_text("{ not json")
+    resumed = subprocess.run([*cmd, "--resume"], capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "resume: 1 run(s) complete" in resumed.stderr
+    assert "changed since it ran" in resumed.stderr and "unreadable" in resumed.stderr
+    key = json.loads(summaries[1].read_text())["key"]  # rewritten, with its key
+    assert len(key) == 64
+
+
+def _batch_workers(out: Path, count: int = 6) -> tuple[subprocess.Popen[bytes], list[int]]:
+    src = scenes(out.parent / "in", count, robots=4)
+    proc = subprocess.Popen(
+        [*CLI, "batch", str(src), "--out", str(out), "--workers", "2"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    deadline = time.monotonic() + 60
+    workers: list[int] = []
+    while len(workers) < 2 and time.monotonic() < deadline:
+        try:
+            workers = [c.pid for c in psutil.Process(proc.pid).children(recursive=True)]
+        except psutil.NoSuchProcess:
+            break
+        time.sleep(0.05)
+    assert len(workers) >= 2, "the batch never started its workers"
+    return proc, workers
+
+
+def _alive(pids: list[int]) -> list[int]:
+    alive = []
+    for pid in pids:
+        try:
+            if psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:
+                alive.append(pid)
+        except psutil.NoSuchProcess:
+            pass
+    return alive
+
+
+def test_no_worker_outlives_a_killed_batch(tmp_path: Path) -> None:
+    proc, workers = _batch_workers(tmp_path / "out")
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.monotonic() + 10
+    while _alive(workers) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _alive(workers), "workers still running 10 s after their batch was killed"
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_sigterm_and_ctrl_c_stop_a_batch_cleanly(tmp_path: Path, sig: signal.Signals) -> None:
+    out = tmp_path / "out"
+    proc, workers = _batch_workers(out, count=12)
+    deadline = time.monotonic() + 60
+    while not list(out.glob("*/force/summary.json")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    proc.send_signal(sig)
+    assert proc.wait(timeout=30) == 130
+    assert not _alive(workers)
+    assert not list(out.glob("*/.*"))  # only complete run folders
+    done = {p.parent.parent.name for p in out.glob("*/force/summary.json")}
+    assert done and {k[0] for k in rows(out / "runs.csv")} == done  # their rows are kept
