@@ -17,7 +17,7 @@ from qpcoord.errors import ScenarioError
 from qpcoord.geometry import polygon_area, polygon_distance
 from qpcoord.robots.catalog import get_model
 from qpcoord.robots.model import MJCF_SUFFIX
-from qpcoord.scenario.schema import Pose, Robot, Scenario
+from qpcoord.scenario.schema import MAX_FILE_BYTES, Pose, Robot, Scenario
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -74,6 +74,9 @@ def load_scenario(path: str | Path) -> Scenario:
     """Read and validate one scenario file."""
     source = str(path)
     try:
+        size = Path(path).stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ScenarioError(source, "", f"file of {size} bytes, more than {MAX_FILE_BYTES}")
         text = Path(path).read_text(encoding="utf-8")
     except OSError as err:
         raise ScenarioError(source, "", f"cannot read: {err.strerror or err}") from None

@@ -18,6 +18,18 @@ Vec2 = Annotated[list[float], Field(min_length=2, max_length=2)]
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 Positive = Annotated[float, Field(gt=0.0)]
 DEFAULT_ITERATIONS = 3
+
+# Upper bounds on every size that multiplies work, so an absurd file is refused at once instead
+# of running for hours (the largest scenes the benchmarks run are well inside them).
+MAX_WAY_POSES = 1000
+MAX_ITERATIONS = 10_000
+MAX_ROBOTS = 1024
+MAX_OBSTACLES = 10_000
+MAX_POLYGON_VERTICES = 1000
+MAX_PLAN_KNOTS = 400
+MAX_STEPS = 200_000
+MAX_ARM_JOINTS = 32
+MAX_FILE_BYTES = 8_000_000
 UpdateName = Literal["force", "qp"]
 UPDATE_NAMES: tuple[UpdateName, ...] = ("force", "qp")
 NonNegative = Annotated[float, Field(ge=0.0)]
@@ -31,12 +43,18 @@ class TimeSpec(Model):
     """Sampling time and time limit of a run."""
 
     dt: Positive = Field(0.1, description="sampling time (s)")
-    limit: Positive = Field(60.0, description="time limit of the run (s)")
+    limit: Positive = Field(
+        60.0, description=f"time limit of the run (s), at most {MAX_STEPS} sampling times"
+    )
 
     @model_validator(mode="after")
     def _limit_covers_a_step(self) -> TimeSpec:
         if self.limit < self.dt:
             raise ValueError(f"limit {self.limit} s is shorter than one step dt {self.dt} s")
+        if self.limit / self.dt > MAX_STEPS:
+            raise ValueError(
+                f"limit / dt = {self.limit / self.dt:.0f} sampling times, more than {MAX_STEPS}"
+            )
         return self
 
 
@@ -49,7 +67,9 @@ class Obstacle(Model):
     """A static obstacle: exactly one of ``circle`` or ``polygon`` (vertices in m, >= 3)."""
 
     circle: Circle | None = None
-    polygon: Annotated[list[Vec2], Field(min_length=3)] | None = None
+    polygon: Annotated[list[Vec2], Field(min_length=3, max_length=MAX_POLYGON_VERTICES)] | None = (
+        None
+    )
     height: Positive = Field(
         2.0, description="height (m) the footprint is extruded to, for a manipulator's arm"
     )
@@ -65,7 +85,7 @@ class World(Model):
     bounds: Annotated[list[float], Field(min_length=4, max_length=4)] = Field(
         description="xmin, ymin, xmax, ymax (m); robots must stay inside"
     )
-    obstacles: list[Obstacle] = Field(default_factory=list)
+    obstacles: list[Obstacle] = Field(default_factory=list, max_length=MAX_OBSTACLES)
 
     @field_validator("bounds")
     @classmethod
@@ -79,8 +99,10 @@ class Method(Model):
     """How chords are updated and followed. Every key is optional."""
 
     update: Literal["force", "qp"] = Field("force", description="chord update: paper forces or QP")
-    way_poses: int = Field(20, ge=1, description="M, interior way poses per chord")
-    iterations: dict[UpdateName, Annotated[int, Field(ge=1)]] = Field(
+    way_poses: int = Field(
+        20, ge=1, le=MAX_WAY_POSES, description="M, interior way poses per chord"
+    )
+    iterations: dict[UpdateName, Annotated[int, Field(ge=1, le=MAX_ITERATIONS)]] = Field(
         default_factory=lambda: dict.fromkeys(UPDATE_NAMES, DEFAULT_ITERATIONS),
         description="chord updates per sampling time: one number for both updates, or one "
         "per update ({force: 100, qp: 1}; an update not named gets 3)",
@@ -120,7 +142,9 @@ class Method(Model):
         description="nonholonomic bases: CasADi plans per priority level, or the chord itself "
         "timed; either is executed by the LQR tracker",
     )
-    plan_knots: int = Field(40, ge=5, description="planning horizon, in sampling times")
+    plan_knots: int = Field(
+        40, ge=5, le=MAX_PLAN_KNOTS, description="planning horizon, in sampling times"
+    )
     replan_every: int = Field(5, ge=1, description="sampling times between replans")
     safety: bool = Field(
         True,
@@ -161,7 +185,7 @@ class Pose(Model):
     """A robot pose: base ``[x, y, theta]`` (m, m, rad) and, for a manipulator, arm joints (rad)."""
 
     base: Vec3
-    arm: list[float] | None = None
+    arm: Annotated[list[float], Field(max_length=MAX_ARM_JOINTS)] | None = None
 
 
 class Task(Model):
@@ -204,4 +228,4 @@ class Scenario(Model):
     time: TimeSpec = Field(default_factory=TimeSpec)
     world: World
     method: Method = Field(default_factory=Method)
-    robots: Annotated[list[Robot], Field(min_length=1)]
+    robots: Annotated[list[Robot], Field(min_length=1, max_length=MAX_ROBOTS)]

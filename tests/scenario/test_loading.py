@@ -6,6 +6,7 @@ import copy
 import json
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -170,6 +171,27 @@ REJECTED = {
     "missing MJCF": (_with(("robots", 1, "model"), "no_such_robot.xml"), "robots[1].model", "MJCF"),
     "bad name": (_with(("name",), "Fig 6!"), "name", "pattern"),
     "no robots": (_with(("robots",), []), "robots", "at least 1"),
+    # Sizes that multiply work have upper bounds, refused at once.
+    "huge way_poses": (_with(("method", "way_poses"), 10**9), "method.way_poses", "less than"),
+    "huge iterations": (_with(("method", "iterations"), 10**6), "method.iterations", "less than"),
+    "huge plan_knots": (_with(("method", "plan_knots"), 10**5), "method.plan_knots", "less than"),
+    "huge step count": (_with(("time",), {"dt": 1e-6, "limit": 60.0}), "time", "sampling times"),
+    "huge polygon": (
+        _with(("world", "obstacles"), [{"polygon": [[0.0, float(k) * 1e-3] for k in range(1001)]}]),
+        "world.obstacles[0].polygon",
+        "at most 1000",
+    ),
+    "too many robots": (
+        _with(
+            ("robots",),
+            [
+                {"name": f"r{k}", "model": "xavier", "start": [0, 0, 0], "goal": [1, 0, 0]}
+                for k in range(1025)
+            ],
+        ),
+        "robots",
+        "at most 1024",
+    ),
 }
 
 
@@ -183,6 +205,22 @@ def test_rejection_names_file_field_and_reason(
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1
     assert str(path) in err and field in err and reason in err, err
+
+
+@pytest.mark.parametrize("case", [c for c in sorted(REJECTED) if c.startswith(("huge", "too"))])
+def test_absurd_sizes_are_refused_in_under_a_second(case: str, tmp_path: Path) -> None:
+    path = _write(tmp_path, REJECTED[case][0])
+    start = time.perf_counter()
+    with pytest.raises(ScenarioError):
+        load_scenario(path)
+    assert time.perf_counter() - start < 1.0
+
+
+def test_an_oversized_file_is_refused_before_it_is_parsed(tmp_path: Path) -> None:
+    path = tmp_path / "big.yaml"
+    path.write_text("# " + "x" * 8_000_001 + "\n")
+    with pytest.raises(ScenarioError, match="more than 8000000"):
+        load_scenario(path)
 
 
 @pytest.mark.parametrize(
