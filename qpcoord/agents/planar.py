@@ -26,9 +26,10 @@ from qpcoord.agents.fields import planar_field
 from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surroundings
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.chords.forces import ChordParams
-from qpcoord.geometry import Array, closest_on_segments, wrap_angle
+from qpcoord.geometry import Array, closest_on_segments, resample, wrap_angle
 from qpcoord.motion.base import BaseState, HolonomicDrive, UnicycleDrive, unicycle_limits
 from qpcoord.motion.tracked import PASS_RADIUS_TRACKED_M, TrackedBase, rollout
+from qpcoord.planning.guidance import Guidance
 from qpcoord.planning.levels import PlanningRobot
 from qpcoord.robots.model import RobotModel
 from qpcoord.safety.bodies import SafetyBody, holonomic_body, unicycle_body
@@ -251,11 +252,27 @@ class TrackedAgent(PlanarAgent):
         self._moved(self._base().plan_error(self.state, t_s + dt_s))
 
 
+def initial_chord(
+    start: Array, goal: Array, radius_m: float, method: Method, world: StaticWorld
+) -> tuple[Chord, Array]:
+    """The initial chord and the static repulsion ranges that go with it: straight and the
+    goal's clearances (the paper's), or along the guidance path among the static obstacles
+    and that path's clearances (``guidance: on``)."""
+    modification = Modification(method.modification)
+    if not method.guidance:
+        chord = Chord.straight(start, goal, method.way_poses, modification)
+        return chord, world.ranges_along(goal, radius_m, method.d_r)
+    path = Guidance(world, radius_m).path(start, goal)
+    chord = Chord(poses=resample(path, method.way_poses + 2), modification=modification)
+    return chord, world.ranges_along(path, radius_m, method.d_r)
+
+
 def make_planar(index: int, spec: Robot, model: RobotModel, update: str, method: Method,
                 world: StaticWorld) -> PlanarAgent:  # fmt: skip
     """A planar base of the kind its drive asks for: tracked if nonholonomic, else holonomic."""
     start = np.asarray(spec.start.base, float)
     goal = np.asarray(spec.goal.base[:2], float)
+    chord, static_ranges = initial_chord(start[:2], goal, model.radius_m, method, world)
     build: Callable[..., PlanarAgent] = (
         partial(TrackedAgent, base=TrackedBase(model))
         if model.drive.is_nonholonomic
@@ -267,7 +284,7 @@ def make_planar(index: int, spec: Robot, model: RobotModel, update: str, method:
         priority=spec.priority,
         model=model,
         state=BaseState(float(start[0]), float(start[1]), float(wrap_angle(start[2]))),
-        chord=Chord.straight(start[:2], goal, method.way_poses, Modification(method.modification)),
+        chord=chord,
         goal=goal,
         goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
         params=ChordParams(
@@ -278,6 +295,6 @@ def make_planar(index: int, spec: Robot, model: RobotModel, update: str, method:
             radius_m=model.radius_m,
         ),
         updater=make_update(update, method),
-        static_ranges_m=world.goal_ranges(goal, model.radius_m, method.d_r),
+        static_ranges_m=static_ranges,
         method=method,
     )

@@ -146,6 +146,11 @@ class Method(Model):
         40, ge=5, le=MAX_PLAN_KNOTS, description="planning horizon, in sampling times"
     )
     replan_every: int = Field(5, ge=1, description="sampling times between replans")
+    guidance: bool = Field(
+        True,
+        description="initial chords along the shortest path among the static obstacles "
+        "(straight where nothing is in the way); off: straight chords, as the paper's",
+    )
     safety: bool = Field(
         True,
         description="the safety layer: one barrier QP over all robots every sampling time "
@@ -163,7 +168,7 @@ class Method(Model):
         description="'osqp' (persistent OSQP) or 'qpsolvers:<solver>' through qpsolvers",
     )
 
-    @field_validator("safety", mode="before")
+    @field_validator("safety", "guidance", mode="before")
     @classmethod
     def _on_off(cls, value: Any) -> Any:
         """``on``/``off`` (YAML reads unquoted on/off as booleans already)."""

@@ -12,12 +12,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from qpcoord.geometry import Array
+from qpcoord.geometry import Array, polyline_length, resample
 from qpcoord.world.obstacles import ObstacleField
 from qpcoord.world.obstacles3d import ObstacleField3D
 
 if TYPE_CHECKING:
     from qpcoord.scenario.schema import World
+
+#: Spacing of the points at which a path's clearance is sampled (m).
+PATH_STEP_M = 0.05
 
 
 @dataclass(frozen=True)
@@ -74,9 +77,15 @@ class StaticWorld:
             bounds=self.bounds,
         )
 
-    def goal_ranges(self, goal: Array, radius_m: float, d_r_m: float) -> Array:
+    def ranges_along(self, path: Array, radius_m: float, d_r_m: float) -> Array:
         """Repulsion ranges toward what does not move, in :class:`ObstacleField` column order
-        (circles, polygons, walls): the clearance the robot's goal has from each, at most
-        ``d_r`` -- so a goal closer than ``d_r`` to a wall is still reachable."""
-        clearance, _ = self.planar_field().clearance(np.asarray(goal)[None], radius_m)
-        return np.asarray(np.clip(clearance[0], 0.0, d_r_m))
+        (circles, polygons, walls): the clearance ``path`` (P, 2) keeps from each, at most
+        ``d_r``. Given the robot's goal, a goal closer than ``d_r`` to a wall stays reachable;
+        given its guidance path (which ends at the goal), the guided chord is an equilibrium
+        of Eq. 3 in a gap narrower than ``2 d_r`` plus the robot's diameter, where the full
+        range would push its way poses back onto the robot."""
+        points = np.asarray(path, float).reshape(-1, 2)
+        if points.shape[0] > 1:
+            points = resample(points, max(2, int(np.ceil(polyline_length(points) / PATH_STEP_M))))
+        clearance, _ = self.planar_field().clearance(points, radius_m)
+        return np.asarray(np.clip(clearance.min(axis=0), 0.0, d_r_m))

@@ -17,7 +17,8 @@ def _intruder_scenario(modification: str) -> Scenario:
     """b sits at its goal; a (priority 1) drives straight through that spot and on."""
     data: dict[str, Any] = scenario_dict(
         name=f"intruder-{modification}",
-        method={"modification": modification},
+        # The paper's raw method: the safety layer would keep the intruder off b.
+        method={"modification": modification, "safety": False},
         robots=[
             {
                 "name": "a",

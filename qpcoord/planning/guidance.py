@@ -1,0 +1,125 @@
+"""Guidance: the shortest path among the static obstacles, for a chord to start from.
+
+Elastic chords are local; a straight initial chord across a post is a trap in which Eq. 2 and
+Eq. 3 balance (the paper: a potential field "requires some additional means to avoid traps").
+A chord that starts along the shortest collision-free path is in the right homotopy class, and
+the elastic and repulsive forces then do what the paper describes.
+
+The free space is the world's box shrunk by the robot's radius, less every static obstacle grown
+by the radius plus ``margin_m`` (shapely buffers; a circle's polygon circumscribes the grown disc,
+so the free space never includes a point too close to it). The shortest path in it runs on the
+visibility graph -- start, goal and the grown obstacles' corners, linked where the segment lies in
+free space -- searched by networkx (A*, Euclidean heuristic). Where the straight segment is free
+the path is that segment, so scenes without obstacles in the way keep their straight chords.
+A start or goal within the margin of an obstacle is linked as if the margin were not there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import networkx as nx
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Point, Polygon, box
+from shapely.ops import unary_union
+
+from qpcoord.geometry import Array, resample
+from qpcoord.world.static import StaticWorld
+
+#: Segments of a quarter circle in a grown disc's polygon.
+QUAD_SEGMENTS = 4
+#: Clearance kept beyond the robot's radius (m).
+GUIDANCE_MARGIN_M = 0.1
+#: Rounding tolerance of the free space (m).
+TOLERANCE_M = 1e-7
+
+
+@dataclass(frozen=True)
+class Guidance:
+    """Shortest paths for a robot of ``radius_m`` in ``world``."""
+
+    world: StaticWorld
+    radius_m: float
+    margin_m: float = GUIDANCE_MARGIN_M
+
+    def _grown(self, extra_m: float) -> shapely.Geometry:
+        grow = self.radius_m + extra_m
+        # A buffer's vertices lie on the grown circle; scale so its edges do instead.
+        scale = 1.0 / np.cos(np.pi / (4 * QUAD_SEGMENTS))
+        shapes = [
+            Point(c).buffer((r + grow) * scale, quad_segs=QUAD_SEGMENTS)
+            for c, r in zip(self.world.circle_centres, self.world.circle_radii_m, strict=True)
+        ]
+        shapes += [
+            Polygon(v).buffer(grow * scale, quad_segs=QUAD_SEGMENTS) for v in self.world.polygons
+        ]
+        return unary_union(shapes) if shapes else Polygon()
+
+    @cached_property
+    def obstacles(self) -> shapely.Geometry:
+        return self._grown(self.margin_m)
+
+    @cached_property
+    def free(self) -> shapely.Geometry:
+        """Free space, closed, grown by a rounding tolerance (corners lie on its boundary)."""
+        xmin, ymin, xmax, ymax = (float(b) for b in self.world.bounds)
+        r = self.radius_m
+        space = box(xmin + r, ymin + r, xmax - r, ymax - r).difference(self.obstacles)
+        return space.buffer(TOLERANCE_M)
+
+    @cached_property
+    def corners(self) -> Array:
+        """The grown obstacles' corners that lie in free space: (K, 2)."""
+        geoms = getattr(self.obstacles, "geoms", [self.obstacles])
+        points = [np.asarray(g.exterior.coords)[:-1] for g in geoms if not g.is_empty]
+        if not points:
+            return np.zeros((0, 2))
+        corners = np.concatenate(points)
+        return np.asarray(corners[shapely.covers(self.free, shapely.points(corners))])
+
+    def _visible(self, a: Array, b: Array, free: shapely.Geometry) -> bool:
+        return bool(free.covers(LineString([a, b])))
+
+    def path(self, start: Array, goal: Array) -> Array:
+        """The shortest path (P, 2) from ``start`` to ``goal``; the straight segment if it is
+        free or if no path exists."""
+        start, goal = np.asarray(start, float), np.asarray(goal, float)
+        straight = np.stack([start, goal])
+        free = self.free
+        if free.is_empty or self._visible(start, goal, free):
+            return straight
+        # The ends may sit inside the margin (a valid start near a post): link them in the
+        # free space that has no margin.
+        loose = free.union(self._ends_region(start, goal))
+        nodes = [start, goal, *self.corners]
+        graph = nx.Graph()
+        pairs = [(i, j) for i in range(len(nodes)) for j in range(i + 1, len(nodes))]
+        lines = shapely.linestrings([[nodes[i], nodes[j]] for i, j in pairs])
+        from_ends = np.array([i < 2 for i, _ in pairs])
+        visible = np.where(from_ends, shapely.covers(loose, lines), shapely.covers(free, lines))
+        for (i, j), ok in zip(pairs, visible, strict=True):
+            if ok:
+                graph.add_edge(i, j, weight=float(np.linalg.norm(nodes[i] - nodes[j])))
+        if 0 not in graph or 1 not in graph:
+            return straight
+        try:
+            route = nx.astar_path(
+                graph, 0, 1,
+                heuristic=lambda u, v: float(np.linalg.norm(nodes[u] - nodes[v])),
+                weight="weight",
+            )  # fmt: skip
+        except nx.NetworkXNoPath:
+            return straight
+        return np.array([nodes[k] for k in route])
+
+    def _ends_region(self, start: Array, goal: Array) -> shapely.Geometry:
+        """Discs around the ends, less the obstacles grown by the radius alone."""
+        reach = self.margin_m + 1e-3
+        discs = unary_union([Point(start).buffer(reach * 4), Point(goal).buffer(reach * 4)])
+        return discs.difference(self._grown(0.0))
+
+    def chord_poses(self, start: Array, goal: Array, way_poses: int) -> Array:
+        """``way_poses`` interior way poses evenly spaced along the path, with its ends."""
+        return resample(self.path(start, goal), way_poses + 2)

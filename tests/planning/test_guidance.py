@@ -1,0 +1,81 @@
+"""Guidance: straight where nothing is in the way, around a post, through the gap that
+exists; and the static-field trap it removes (a top-priority robot behind a post)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from qpcoord import parse_scenario, solve
+from qpcoord.geometry import closest_on_segments
+from qpcoord.planning.guidance import GUIDANCE_MARGIN_M, Guidance
+from qpcoord.world.static import StaticWorld
+from tests.conftest import scenario_dict
+
+R = 0.305  # Xavier
+
+
+def world(*circles: tuple[float, float, float]) -> StaticWorld:
+    obstacles = [{"circle": {"center": [x, y], "radius": r}} for x, y, r in circles]
+    spec = scenario_dict(world={"bounds": [-5.0, -5.0, 5.0, 5.0], "obstacles": obstacles})
+    return StaticWorld.from_spec(parse_scenario(spec).world)
+
+
+def clearance(path: np.ndarray, centre: tuple[float, float], radius: float) -> float:
+    """Smallest distance of the path's segments from a disc, minus the robot's radius."""
+    c = np.array([centre])
+    near = closest_on_segments(c, path[:-1], path[1:])[0]
+    return float(np.linalg.norm(near - c, axis=1).min() - radius - R)
+
+
+def test_straight_where_nothing_is_in_the_way() -> None:
+    path = Guidance(world((0.0, 3.0, 0.5)), R).path(np.array([-3.0, 0.0]), np.array([3.0, 0.0]))
+    np.testing.assert_array_equal(path, [[-3.0, 0.0], [3.0, 0.0]])
+
+
+def test_around_a_post_with_the_margin() -> None:
+    path = Guidance(world((0.0, 0.0, 0.5)), R).path(np.array([-3.0, 0.0]), np.array([3.0, 0.0]))
+    assert path.shape[0] > 2
+    gap = clearance(path, (0.0, 0.0), 0.5)
+    assert GUIDANCE_MARGIN_M - 1e-6 <= gap < GUIDANCE_MARGIN_M + 0.05  # shortest: it hugs
+    length = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+    assert 6.0 < length < 6.6  # about the arc around the grown disc, not a wide detour
+
+
+@pytest.mark.parametrize(("half_gap", "through"), [(1.0, True), (0.35, False)])
+def test_through_the_gap_that_exists(half_gap: float, through: bool) -> None:
+    posts = world((0.0, half_gap + 0.3, 0.3), (0.0, -half_gap - 0.3, 0.3))
+    path = Guidance(posts, R).path(np.array([-3.0, 0.0]), np.array([3.0, 0.0]))
+    fits = 2 * half_gap >= 2 * (R + GUIDANCE_MARGIN_M)
+    assert fits == through
+    if through:
+        np.testing.assert_array_equal(path, [[-3.0, 0.0], [3.0, 0.0]])
+    else:
+        assert np.abs(path[:, 1]).max() > half_gap + 0.6  # around a post
+
+
+def trap(guidance: bool) -> dict:
+    posts = [[0.0, 0.0], [1.2, 1.0], [1.2, -1.0], [-1.2, 1.0], [-1.2, -1.0]]
+    return scenario_dict(
+        name="posts",
+        time={"dt": 0.1, "limit": 40.0},
+        world={
+            "bounds": [-5.0, -5.0, 5.0, 5.0],
+            "obstacles": [{"circle": {"center": c, "radius": 0.3}} for c in posts],
+        },
+        method={"guidance": guidance},
+        robots=[
+            {"name": "xavier", "model": "xavier", "priority": 1,
+             "start": [-3.5, 0.0, 0.0], "goal": [3.5, 0.0, 0.0]},
+        ],
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("update", ["force", "qp"])
+def test_the_static_field_trap_behind_a_post(update: str) -> None:
+    """Straight through five posts the forces balance and the robot stalls; guided, it goes."""
+    stuck = solve(parse_scenario(trap(guidance=False)), update)
+    assert not stuck.metrics.success
+    assert stuck.trajectory("xavier")[-1, 0] < -1.0  # it never got past the first posts
+    guided = solve(parse_scenario(trap(guidance=True)), update)
+    assert guided.metrics.success and guided.metrics.collisions == 0
