@@ -140,7 +140,9 @@ def test_the_spatial_index_changes_nothing_but_the_cost(repulsion: str) -> None:
     s = s.model_copy(
         update={
             "time": s.time.model_copy(update={"limit": 8.0}),
-            "method": s.method.model_copy(update={"repulsion": repulsion}),
+            # The chord updates' claim; the safety layer's iterative QP would turn summation-order
+            # differences (1e-16) into 1e-6 ones.
+            "method": s.method.model_copy(update={"repulsion": repulsion, "safety": False}),
         }
     )
     for update in ("force", "qp"):
