@@ -78,14 +78,24 @@ class LevelPlanners:
     step_s: float
     bounds: Array
     settings: PlannerSettings
-    planners: dict[tuple[int, tuple[str, ...]], LevelPlanner] = field(default_factory=dict)
+    planners: dict[tuple[int, tuple[int, ...]], LevelPlanner] = field(default_factory=dict)
 
-    def get(self, level: int, models: tuple[RobotModel, ...]) -> LevelPlanner:
-        key = (level, tuple(m.name for m in models))
+    def get(
+        self,
+        level: int,
+        robots: tuple[int, ...],
+        models: tuple[RobotModel, ...],
+        *,
+        soft_obstacles: bool = False,
+    ) -> LevelPlanner:
+        """The planner of one group of bases (``robots``, their indices) of ``level``."""
+        key = (level, robots)
         if key not in self.planners:
             from qpcoord.planning.nlp import LevelPlanner  # CasADi, only when a level is planned
 
-            self.planners[key] = LevelPlanner(models, self.step_s, self.bounds, self.settings)
+            self.planners[key] = LevelPlanner(
+                models, self.step_s, self.bounds, self.settings, soft_obstacles
+            )
         return self.planners[key]
 
 
@@ -96,59 +106,99 @@ def replan(
     planners: LevelPlanners,
     goal_tolerance_m: float,
 ) -> int:
-    """New plans for every level's planned bases, in priority order; returns the failures."""
+    """New plans for every level's planned bases, in priority order; returns the failures.
+
+    A level of at most ``max_coupled`` bases is one NLP; a larger one is planned one base at a
+    time in index order (a decomposition: each NLP sees the others' plans, new or previous, as
+    time-indexed obstacles), so that a level of many bases still gets plans.
+    """
+    max_coupled = planners.settings.max_coupled
+    failures = 0
+    planned: set[int] = set()
+    for level in sorted({r.priority for r in robots}):
+        mine = [r for r in robots if r.priority == level and r.base is not None]
+        groups = [mine] if len(mine) <= max_coupled else [[r] for r in mine]
+        for group in groups:
+            if group:
+                failures += _plan_group(group, robots, level, planned, static, t_s, planners,
+                                        goal_tolerance_m)  # fmt: skip
+                planned.update(r.index for r in group)
+    return failures
+
+
+def _plan_group(
+    group: list[PlanningRobot],
+    robots: list[PlanningRobot],
+    level: int,
+    planned: set[int],
+    static: Obstacles,
+    t_s: float,
+    planners: LevelPlanners,
+    goal_tolerance_m: float,
+) -> int:
+    """One NLP for ``group``, bases of one level; returns 1 if it failed. Obstacles: higher
+    levels' futures, the level's robots that follow chords, and the level's other bases -- their
+    plans made this round (``planned``), else their previous ones, else where they stand."""
     s = planners.settings
     N, h = s.knots, planners.step_s
     times: Array = t_s + h * np.arange(N + 1, dtype=float)
-    failures = 0
-    for level in sorted({r.priority for r in robots}):
-        mine = [r for r in robots if r.priority == level and r.base is not None]
-        if not mine:
-            continue
-        futures = [
-            (future, r.model.radius_m)
-            for r in robots
-            if (r.priority < level or (r.priority == level and r.base is None))
-            and (future := r.predicted()) is not None
+    mine = {r.index for r in group}
+    futures = [
+        (future, r.model.radius_m)
+        for r in robots
+        if r.index not in mine
+        and (r.priority < level or r.priority == level)
+        and (future := _future(r, planned, times)) is not None
+    ]
+    obstacles = Obstacles(
+        np.concatenate([static.paths, *[f[None] for f, _ in futures]]),
+        np.concatenate([static.radii_m, [radius for _, radius in futures]]),
+    )
+    refs = np.stack(
+        [
+            reference_path(unfolded(r.path), s.nominal_speed_fraction * r.model.v_max_mps, h, N)
+            for r in group
         ]
-        obstacles = Obstacles(
-            np.concatenate([static.paths, *[f[None] for f, _ in futures]]),
-            np.concatenate([static.radii_m, [radius for _, radius in futures]]),
-        )
-        refs = np.stack(
-            [
-                reference_path(unfolded(r.path), s.nominal_speed_fraction * r.model.v_max_mps, h, N)
-                for r in mine
-            ]
-        )
-        states = np.array([[r.state.x_m, r.state.y_m, r.state.theta_rad] for r in mine])
-        controls = np.array([[r.state.v_mps, r.state.omega_radps] for r in mine])
-        goal_in_reach = np.array(
-            [
-                np.linalg.norm(ref[-1] - r.path[-1]) <= goal_tolerance_m
-                for ref, r in zip(refs, mine, strict=True)
-            ]
-        )
-        # Goal headings continued from the present heading (the NLP's angle is unwrapped).
-        headings = np.array(
-            [
-                r.state.theta_rad
-                + float(np.angle(np.exp(1j * (r.goal_heading_rad - r.state.theta_rad))))
-                for r in mine
-            ]
-        )
-        planner = planners.get(level, tuple(r.model for r in mine))
-        plans, _ = planner.solve(t_s, states, controls, refs, headings, goal_in_reach, obstacles)
-        if plans is None:
-            failures += 1
-        for k, r in enumerate(mine):
-            assert r.base is not None
-            if plans is not None:
-                r.base.plan = plans[k]
-            elif r.base.plan is None or r.base.plan.t_end_s < t_s + h:
-                r.base.plan = Plan.standing(t_s, h, states[k], N)
-            r.future = r.base.plan.positions(times)
-    return failures
+    )
+    states = np.array([[r.state.x_m, r.state.y_m, r.state.theta_rad] for r in group])
+    controls = np.array([[r.state.v_mps, r.state.omega_radps] for r in group])
+    goal_in_reach = np.array(
+        [
+            np.linalg.norm(ref[-1] - r.path[-1]) <= goal_tolerance_m
+            for ref, r in zip(refs, group, strict=True)
+        ]
+    )
+    # Goal headings continued from the present heading (the NLP's angle is unwrapped).
+    headings = np.array(
+        [
+            r.state.theta_rad
+            + float(np.angle(np.exp(1j * (r.goal_heading_rad - r.state.theta_rad))))
+            for r in group
+        ]
+    )
+    decomposed = len(group) < sum(r.priority == level and r.base is not None for r in robots)
+    planner = planners.get(
+        level, tuple(r.index for r in group), tuple(r.model for r in group),
+        soft_obstacles=decomposed,
+    )  # fmt: skip
+    plans, _ = planner.solve(t_s, states, controls, refs, headings, goal_in_reach, obstacles)
+    for k, r in enumerate(group):
+        assert r.base is not None
+        if plans is not None:
+            r.base.plan = plans[k]
+        elif r.base.plan is None or r.base.plan.t_end_s < t_s + h:
+            r.base.plan = Plan.standing(t_s, h, states[k], N)
+        r.future = r.base.plan.positions(times)
+    return 0 if plans is not None else 1
+
+
+def _future(robot: PlanningRobot, planned: set[int], times: Array) -> Array | None:
+    """What another robot will do over the horizon, as the NLP of a group sees it."""
+    if robot.base is None or robot.index in planned:
+        return robot.predicted()
+    if robot.base.plan is not None:  # a base of this level not planned yet: its last plan
+        return robot.base.plan.positions(times)
+    return np.repeat(np.array([[robot.state.x_m, robot.state.y_m]]), times.shape[0], axis=0)
 
 
 def static_planning_obstacles(world: StaticWorld, knots: int) -> Obstacles:

@@ -27,6 +27,10 @@ class PlannerSettings:
     w_dw: float = 0.1
     w_heading: float = 5.0
     max_iter: int = 200
+    #: Levels with more bases than this are planned one base at a time (see planning.levels).
+    max_coupled: int = 4
+    #: Penalty per unit of slack (m^2) on a soft obstacle clearance (a base planned alone).
+    w_slack: float = 1e3
 
 
 def reference_path(path: Array, speed_mps: float, step_s: float, knots: int) -> Array:
