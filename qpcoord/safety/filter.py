@@ -83,7 +83,7 @@ class SafetySettings:
     margin_m: float = 0.01
     lookahead_m: float = 0.15
     weight_ratio: float = 10.0
-    max_weight_levels: int = 4
+    max_weight_levels: int = 2
     reach_factor: float = 1.5
     brake_share: float = 0.5
 
