@@ -58,19 +58,28 @@ def closing_speed_limit(gap_m: Array | float, brake_mps2: Array | float, dt_s: f
 
 
 def closing_speed_bound(
-    gap_m: Array | float, drift_m: Array | float, brake_mps2: Array | float, dt_s: float
+    gap_m: Array | float,
+    drift_m: Array | float,
+    brake_mps2: Array | float,
+    dt_s: float,
+    jump_mps: Array | float = 0.0,
 ) -> Array:
     """The row's bound on the closing speed when the points may drift ``drift_m`` off their
     segments over the step (a unicycle's arc, see :mod:`qpcoord.safety.bodies`):
     ``c_max(g - delta)`` while ``g >= delta``; below, ``(g - delta) / dt`` -- part the pair just
     enough that the gap at the next sample stays >= 0 -- and ``-delta / dt`` once ``g < 0``
     (the gap never shrinks). The gap at every sample then stays >= 0 whenever the row holds,
-    and so does the gap of the true footprints in between (they lie inside the discs)."""
+    and so does the gap of the true footprints in between (they lie inside the discs).
+
+    ``jump_mps``: how much the closing speed can grow between the end of this step and the
+    start of the next without any input (a unicycle's look-ahead velocity turns with its
+    heading, ``P' = R(w dt) u``, by up to ``|u| w dt``); the bound keeps that much in reserve,
+    so the next step starts where braking still keeps the row."""
     g = np.asarray(gap_m, float)
     delta = np.asarray(drift_m, float)
     braking = closing_speed_limit(g - delta, brake_mps2, dt_s)
     inside = np.where(g < 0.0, -delta, g - delta) / dt_s
-    return np.asarray(np.where(g >= delta, braking, inside))
+    return np.asarray(np.where(g >= delta, braking, inside) - np.asarray(jump_mps, float))
 
 
 def reach_gap_m(speed_mps: Array | float, brake_mps2: Array | float, dt_s: float) -> Array:

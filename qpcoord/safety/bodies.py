@@ -29,7 +29,9 @@ the footprint whatever the heading). With ``(v, w)`` held over the step ``P`` mo
 ``|P''| <= |v w| + l w^2``, so it strays at most the drift
 ``delta = (v_top w_top + l w_top^2) dt^2 / 2`` from the segment ``P -> P + u dt`` the barrier
 reasons about (``v_top``, ``w_top``: the largest speed and turn rate reachable this step); the
-barrier rows absorb it (:func:`~qpcoord.safety.barriers.closing_speed_bound`).
+barrier rows absorb it (:func:`~qpcoord.safety.barriers.closing_speed_bound`). By the next step
+``P``'s velocity has turned with the heading, ``M(th + w dt) (v, w) = R(w dt) u``, by up to the
+jump ``|u| w_top dt``, which the rows keep in reserve.
 """
 
 from __future__ import annotations
@@ -58,6 +60,7 @@ class SafetyBody:
         nominal_mps: (2,) ``P``'s velocity over the step under the nominal command.
         radius_m: the disc around ``P`` that covers the robot's footprint.
         drift_m: how far ``P`` can stray from the segment ``P -> P + u dt`` over the step.
+        jump_mps: how far ``P``'s velocity can turn away from ``u`` by the next step's start.
         bounds: ``(G, h)``, the velocities the drive can realise: ``G u <= h``.
         brake_mps2: the deceleration ``P`` can always achieve, in any direction.
         speed_max_mps: the largest ``|u|`` the bounds allow.
@@ -70,6 +73,7 @@ class SafetyBody:
     nominal_mps: Array
     radius_m: float
     drift_m: float
+    jump_mps: float
     bounds: tuple[Array, Array]
     brake_mps2: float
     speed_max_mps: float
@@ -117,6 +121,7 @@ def holonomic_body(
         nominal_mps=(nominal.position - state.position) / dt_s,
         radius_m=model.radius_m,
         drift_m=0.0,
+        jump_mps=0.0,
         bounds=holonomic_bounds(model, velocity, dt_s),
         brake_mps2=model.a_max_mps2 * float(np.cos(np.pi / POLYGON_SIDES)),
         speed_max_mps=model.v_max_mps,
@@ -174,6 +179,7 @@ def unicycle_body(
         nominal_mps=M @ np.array([nominal.v_mps, nominal.omega_radps]),
         radius_m=model.radius_m + lookahead_m,
         drift_m=0.5 * (v_top * w_top + lookahead_m * w_top**2) * dt_s**2,
+        jump_mps=float(np.hypot(v_top, lookahead_m * w_top)) * w_top * dt_s,
         bounds=(B @ M_inv, c),
         brake_mps2=min(model.a_max_mps2, lookahead_m * model.alpha_max_radps2),
         speed_max_mps=float(np.hypot(model.v_max_mps, lookahead_m * w_max)),

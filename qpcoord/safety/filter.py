@@ -59,8 +59,11 @@ ROW_TOLERANCE = 1e-6
 CHANGED_TOLERANCE = 1e-6
 #: Weight of the barrier slacks in the braking fallback, relative to the largest robot weight.
 SLACK_WEIGHT = 1e4
+#: OSQP: tight tolerances, and infeasibility certificates only when they are certain (with
+#: the defaults, OSQP declares well-posed safety QPs "primal infeasible").
 OSQP_SETTINGS: dict[str, Any] = {
-    "eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 20000, "polishing": False, "verbose": False,
+    "eps_abs": 1e-7, "eps_rel": 1e-7, "eps_prim_inf": 1e-10, "eps_dual_inf": 1e-10,
+    "max_iter": 20000, "polishing": False, "verbose": False,
 }  # fmt: skip
 
 
@@ -129,6 +132,7 @@ def barrier_rows(bodies: Sequence[SafetyBody], world: StaticWorld, dt_s: float,
     brake = settings.brake_share * np.array([b.brake_mps2 for b in bodies])
     vmax = np.array([b.speed_max_mps for b in bodies])
     drift = np.array([b.drift_m for b in bodies])
+    jump = np.array([b.jump_mps for b in bodies])
     f = settings.reach_factor
     parts: list[tuple[NDArray[Any], NDArray[Any], Array, Array]] = []
     if len(bodies) > 1:
@@ -140,16 +144,18 @@ def barrier_rows(bodies: Sequence[SafetyBody], world: StaticWorld, dt_s: float,
             d = np.linalg.norm(rel, axis=1)
             gap = d - rho[i] - rho[j]
             a = brake[i] + brake[j]
-            keep = gap < f * reach_gap_m(vmax[i] + vmax[j], a, dt_s) + drift[i] + drift[j]
+            keep = gap < f * reach_gap_m(vmax[i] + vmax[j] + jump[i] + jump[j], a, dt_s) + (
+                drift[i] + drift[j]
+            )
             n = rel / np.maximum(d, 1e-12)[:, None]
-            lo = -closing_speed_bound(gap, drift[i] + drift[j], a, dt_s)
+            lo = -closing_speed_bound(gap, drift[i] + drift[j], a, dt_s, jump[i] + jump[j])
             parts.append((i[keep], j[keep], n[keep], lo[keep]))
-    reach = f * reach_gap_m(vmax, brake, dt_s) + drift
+    reach = f * reach_gap_m(vmax + jump, brake, dt_s) + drift
     robots = np.arange(len(bodies))
 
     def obstacle(gap: Array, n: Array) -> None:
         keep = gap < reach
-        lo = -closing_speed_bound(gap, drift, brake, dt_s)
+        lo = -closing_speed_bound(gap, drift, brake, dt_s, jump)
         parts.append((robots[keep], np.full(int(keep.sum()), -1), n[keep], lo[keep]))
 
     if world.circle_radii_m.size:

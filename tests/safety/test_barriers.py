@@ -149,3 +149,19 @@ def test_a_holonomic_body_brakes_inside_its_bounds() -> None:
         u = body.velocity_mps - body.brake_mps2 * DT * n
         assert np.all(G[acceleration] @ u <= h[acceleration] + 1e-12)
     assert np.all(G @ body.braking(DT) <= h + 1e-12)  # braking toward rest: every bound
+
+
+def test_the_look_ahead_velocity_turns_by_at_most_the_jump() -> None:
+    """By the next step the point's velocity is R(w dt) u: within the body's jump of u."""
+    model = CATALOG["scout2"]
+    state = BaseState(0.0, 0.0, 0.3, v_mps=0.8, omega_radps=1.5)
+    body = unicycle_body(model, state, state, DT, 0.15, 1, lambda u: None)  # type: ignore[arg-type,return-value]
+    worst = 0.0
+    for v in np.linspace(-1.0, 1.0, 21):
+        for w in np.linspace(-2.0, 2.0, 21):
+            M0, _ = look_ahead_map(0.3, 0.15)
+            u = M0 @ [v, w]
+            if np.all(body.bounds[0] @ u <= body.bounds[1] + 1e-12):
+                M1, _ = look_ahead_map(0.3 + w * DT, 0.15)
+                worst = max(worst, float(np.linalg.norm(M1 @ [v, w] - u)))
+    assert 0.5 * body.jump_mps < worst <= body.jump_mps + 1e-12
