@@ -8,7 +8,8 @@ generated priorities (1..N by index), with repulsion from present poses (the pap
 the other chords' way poses (``predicted``, ours). Generated robots keep d_r = 0.8 m between
 footprints at start and goal. Every metric comes from ``qpcoord.results.metrics.evaluate``, the
 same planner-independent code for all three (clearance in continuous time, walls included).
-Compute per step is ORCA's ``do_step`` and qpcoord's chord updates of one sampling time.
+Compute per step is ORCA's ``do_step`` and qpcoord's cycle (chord updates, level planner and
+safety layer of one sampling time).
 
 Run: ``pip install -e '.[bench]' && python benchmarks/vs_orca.py``; the table is printed and
 written to ``results/bench/vs_orca.md``.
@@ -123,12 +124,13 @@ def main() -> None:
         for n in (4,) if args.quick else SIZES:
             s = generated(family, n, 0, model="xavier")
             results = [("orca", *orca(s))]
-            predicted = s.model_copy(
-                update={"method": s.method.model_copy(update={"repulsion": "predicted"})}
+            current, predicted = (
+                s.model_copy(update={"method": s.method.model_copy(update={"repulsion": rep})})
+                for rep in ("current", "predicted")
             )
             for label, variant, update in (
-                ("force", s, "force"),
-                ("qp", s, "qp"),
+                ("force, current", current, "force"),
+                ("qp, current", current, "qp"),
                 ("force, predicted", predicted, "force"),
                 ("qp, predicted", predicted, "qp"),
             ):

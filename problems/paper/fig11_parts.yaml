@@ -8,6 +8,8 @@ time: {dt: 0.1, limit: 60.0}
 world:
   bounds: [-5.0, -3.0, 5.0, 3.0]
 method:
+  repulsion: current                # the paper: repel from present poses
+  deadlock_window: 0                # the paper: no deadlock resolution
   update: force
   application: parts
   way_poses: 20

@@ -7,6 +7,8 @@ time: {dt: 0.1, limit: 60.0}
 world:
   bounds: [-5.0, -5.0, 5.0, 5.0]
 method:
+  repulsion: current                # the paper: repel from present poses
+  deadlock_window: 0                # the paper: no deadlock resolution
   # The paper's robots follow their chords: the tracker executes the chord as the look-ahead
   # law drives it (the default, casadi, plans the bases instead).
   base_planner: chord

@@ -9,6 +9,8 @@ executed base pose. The update is the paper's ``J^T f`` or the mink QP (the regi
 of their catalog radius and height, static obstacles extruded to their ``height``, and the
 walls. Planar robots see the manipulator as its base disc.
 
+The arm repels from the other robots' present poses whatever ``repulsion`` says (their
+cylinders where they stand); robots without an arm see the manipulator's chord as any chord.
 Repulsion ranges follow the planar rule (:mod:`qpcoord.agents.fields`): ``d_r`` for moving
 robots; for what does not move the clearance the robot's *goal configuration* has from it, at
 most ``d_r`` -- its control points there, not only its base.
@@ -162,10 +164,6 @@ def make_arm_part(
         raise UnsupportedError(
             f"robot {spec.name}: task.ee_line needs application 'unified' (the paper: "
             "task-consistent motion is not possible when base and arm are planned apart)"
-        )
-    if method.repulsion != "current":
-        raise UnsupportedError(
-            f"robot {spec.name}: a manipulator repels from present poses only (repulsion: current)"
         )
     q_start, q_goal = configuration(spec.start, arm), configuration(spec.goal, arm)
     ee = arm.index(END_EFFECTOR)

@@ -116,6 +116,9 @@ class PartsAgent:
     def settled(self, dt_s: float) -> bool:
         return self.base.settled(dt_s) and arm_at_goal(self.arm, self.method.heading_tolerance)
 
+    def reroute(self, centres: Array, radii_m: Array) -> bool:
+        return self.base.reroute(centres, radii_m)
+
     def sample(self) -> Sample:
         return Sample(self.base.sample().pose, self.arm.state.q[3:].copy(), self._q_on_base())
 

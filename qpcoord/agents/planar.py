@@ -97,6 +97,7 @@ class PlanarAgent(ABC):
     updater: ChordUpdate
     static_ranges_m: Array
     method: Method
+    world: StaticWorld
     tracking_err_max_m: float = 0.0
 
     @property
@@ -152,6 +153,14 @@ class PlanarAgent(ABC):
         return at_goal_pose(
             self.state, self.goal, self.goal_heading_rad, self.model, self.method, dt_s
         )
+
+    def reroute(self, centres: Array, radii_m: Array) -> bool:
+        around = self.world.with_discs(centres, radii_m)
+        path = Guidance(around, self.model.radius_m).path(self.state.position, self.goal)
+        if path.shape[0] <= 2:
+            return False  # no detour: nothing to gain from a new chord
+        self.chord = Chord(resample(path, self.method.way_poses + 2), self.chord.modification)
+        return True
 
     def sample(self) -> Sample:
         s = self.state
@@ -297,4 +306,5 @@ def make_planar(index: int, spec: Robot, model: RobotModel, update: str, method:
         updater=make_update(update, method),
         static_ranges_m=static_ranges,
         method=method,
+        world=world,
     )

@@ -187,6 +187,11 @@ class Agent(Protocol):
         """At its goal pose (and arm goal), at rest."""
         ...
 
+    def reroute(self, centres: Array, radii_m: Array) -> bool:
+        """Lay its chord anew along the guidance path from where it stands, around the static
+        obstacles and the discs ``centres`` (K, 2), ``radii_m`` (K,); whether it did."""
+        ...
+
     def sample(self) -> Sample:
         """Its state for the recorder."""
         ...

@@ -154,6 +154,10 @@ class UnifiedAgent:
             self.state, self.goal, self.goal_heading_rad, self.model, self.method, dt_s
         ) and arm_at_goal(self.arm, self.method.heading_tolerance)
 
+    def reroute(self, centres: Array, radii_m: Array) -> bool:
+        """A configuration chord keeps its shape: the arm's posture along it is the plan."""
+        return False
+
     def _executed_q(self) -> Array:
         s = self.state
         return np.concatenate([[s.x_m, s.y_m, s.theta_rad], self.arm.state.q[3:]])

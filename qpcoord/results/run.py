@@ -26,13 +26,14 @@ if TYPE_CHECKING:
 RUN_COLUMNS = (
     "scenario", "update", "success", "collisions", "min_clearance_m", "makespan_s",
     "path_ratio_mean", "path_ratio_max", "jerk_mean", "ee_line_dev_max_m", "cycle_ms_median",
-    "cycle_ms_p95", "solver_failures", "safety_active_frac", "safety_infeasible", "wall_s",
-    "error",
+    "cycle_ms_p95", "solver_failures", "safety_active_frac", "safety_infeasible",
+    "deadlocks_resolved", "wall_s", "error",
 )  # fmt: skip
 ROBOT_COLUMNS = (
     "scenario", "update", "robot", "model", "priority", "reached", "time_to_goal_s",
     "path_length_m", "path_ratio", "min_clearance_m", "jerk", "ee_line_dev_max_m",
     "tracking_err_max_m", "ee_plan_dev_max_m", "safety_active_frac", "safety_infeasible",
+    "deadlocks_resolved",
 )  # fmt: skip
 
 
@@ -77,6 +78,7 @@ class RunResult:
     safety_active: Array | None = None
     safety_infeasible: Array | None = None
     safety_ms: Array = field(default_factory=lambda: np.zeros(0))
+    deadlocks_resolved: Array | None = None
 
     @property
     def steps(self) -> int:
@@ -115,6 +117,9 @@ class RunResult:
             "safety_infeasible": ""
             if self.safety_infeasible is None
             else int(self.safety_infeasible.sum()),
+            "deadlocks_resolved": ""
+            if self.deadlocks_resolved is None
+            else int(self.deadlocks_resolved.sum()),
             "wall_s": self.wall_s,
             "error": "",
         }
@@ -126,10 +131,11 @@ class RunResult:
             row = asdict(rm)
             row["robot"] = row.pop("name")
             infeasible = "" if self.safety_infeasible is None else int(self.safety_infeasible[k])
+            resolved = "" if self.deadlocks_resolved is None else int(self.deadlocks_resolved[k])
             rows.append(
                 {"scenario": self.scenario.name, "update": self.update, "model": spec.model,
                  "priority": spec.priority, **row, "safety_active_frac": float(active[k]),
-                 "safety_infeasible": infeasible}
+                 "safety_infeasible": infeasible, "deadlocks_resolved": resolved}
             )  # fmt: skip
         return rows
 

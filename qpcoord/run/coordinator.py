@@ -27,6 +27,7 @@ from qpcoord.errors import RunTimeout
 from qpcoord.planning.levels import LevelPlanners, replan, static_planning_obstacles
 from qpcoord.planning.problem import PlannerSettings
 from qpcoord.results.run import RunResult
+from qpcoord.run.deadlocks import DeadlockMonitor, DeadlockSettings
 from qpcoord.run.neighbours import NeighbourIndex, Snapshot
 from qpcoord.run.recorder import Recorder
 from qpcoord.safety.filter import SafetyFilter, SafetySettings
@@ -62,6 +63,11 @@ def solve(
     travel = iterations * m.trust_region * np.sqrt(2.0)
     settings = SafetySettings(margin_m=m.safety_margin, lookahead_m=m.safety_lookahead)
     safety = SafetyFilter(world, len(agents), settings) if m.safety else None
+    deadlocks = (
+        DeadlockMonitor(len(agents), m.d_r, DeadlockSettings(window_s=m.deadlock_window))
+        if m.deadlock_window > 0
+        else None
+    )
     recorder = Recorder(agents)
     recorder.record(0.0)
     recorder.snapshot(0.0)
@@ -95,10 +101,13 @@ def solve(
             a.apply(command, t, dt)
 
         recorder.record(step * dt)
+        if deadlocks is not None:
+            deadlocks.check(step * dt, agents, dt)
         done = all(a.settled(dt) for a in agents)
         if step % m.snapshot_every == 0 or done:
             recorder.snapshot(step * dt)
         if done:
             break
     wall_s = time.perf_counter() - wall_start
-    return recorder.result(scenario, update, world, failures, wall_s, safety)
+    resolved = None if deadlocks is None else deadlocks.resolved
+    return recorder.result(scenario, update, world, failures, wall_s, safety, resolved)

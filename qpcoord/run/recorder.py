@@ -71,6 +71,7 @@ class Recorder:
         failures: int,
         wall_s: float,
         safety: SafetyFilter | None,
+        deadlocks_resolved: Array | None = None,
     ) -> RunResult:
         m = scenario.method
         times = np.asarray(self.times)
@@ -117,4 +118,5 @@ class Recorder:
             safety_active=None if safety is None else safety.stats.active.copy(),
             safety_infeasible=None if safety is None else safety.stats.infeasible.copy(),
             safety_ms=np.zeros(0) if safety is None else np.asarray(safety.stats.filter_ms),
+            deadlocks_resolved=deadlocks_resolved,
         )

@@ -114,8 +114,9 @@ class Method(Model):
         "parts", description="mobile manipulator: base and arm apart, or one chord (paper Sect. 4)"
     )
     repulsion: Literal["current", "predicted"] = Field(
-        "current",
-        description="repel from other robots' present poses (paper) or their chords' way poses",
+        "predicted",
+        description="repel from other robots' chords' way poses matched by time (predicted) or "
+        "from their present poses (current, the paper's; a manipulator's arm always does)",
     )
     k_r: Positive = Field(4.0, description="repulsive coefficient, Eq. 3 (force per m)")
     d_r: Positive = Field(0.8, description="range of the repulsive potential (m)")
@@ -150,6 +151,11 @@ class Method(Model):
         True,
         description="initial chords along the shortest path among the static obstacles "
         "(straight where nothing is in the way); off: straight chords, as the paper's",
+    )
+    deadlock_window: NonNegative = Field(
+        3.0,
+        description="a robot that gains no 0.1 m toward its goal for this long (s) is rerouted "
+        "around the robots that block it; 0 turns deadlock resolution off",
     )
     safety: bool = Field(
         True,

@@ -7,7 +7,7 @@ footprints extruded to their ``height``), the level planner and the metrics.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -56,6 +56,17 @@ class StaticWorld:
             polygons=tuple(np.asarray(o.polygon, float) for o in polygons),
             polygon_heights_m=tuple(o.height for o in polygons),
             bounds=np.asarray(world.bounds, float),
+        )
+
+    def with_discs(self, centres: Array, radii_m: Array, height_m: float = 2.0) -> StaticWorld:
+        """This world with more circular obstacles (robots taken as standing still)."""
+        return replace(
+            self,
+            circle_centres=np.concatenate([self.circle_centres, np.reshape(centres, (-1, 2))]),
+            circle_radii_m=np.concatenate([self.circle_radii_m, radii_m]),
+            circle_heights_m=np.concatenate(
+                [self.circle_heights_m, np.full(len(radii_m), height_m)]
+            ),
         )
 
     def planar_field(self) -> ObstacleField:

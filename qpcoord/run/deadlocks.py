@@ -1,0 +1,72 @@
+"""Deadlocks: a robot that stops making progress toward its goal, and the rule that frees it.
+
+**Detection.** A robot that has not settled is *stuck* when its distance to the goal has not
+dropped ``progress_m`` below its best so far for ``window_s``. Chords are local: robots of one
+level swapping places can balance each other's repulsion, a robot can face a crowd parked
+across its way, and the safety layer holds robots that would otherwise collide.
+
+**Resolution** (a detour on the guidance graph). The stuck robot's chord is laid anew along the
+shortest path from where it stands to its goal among the static obstacles *and* the robots that
+block it -- every robot within ``d_r`` of its footprint, taken as a disc where it stands
+(:meth:`~qpcoord.agents.protocol.Agent.reroute`). The visibility graph picks one side of each
+blocker deterministically, which breaks the symmetry that kept the robots balanced. Its window
+then starts over; a resolution *counts* (``deadlocks_resolved``) when the robot gains
+``progress_m`` within the next window.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from qpcoord.agents.protocol import Agent
+from qpcoord.geometry import Array
+
+
+@dataclass(frozen=True)
+class DeadlockSettings:
+    """``window_s`` without ``progress_m`` of progress makes a robot stuck."""
+
+    window_s: float = 3.0
+    progress_m: float = 0.1
+
+
+@dataclass
+class DeadlockMonitor:
+    """Watches every robot's progress and reroutes the stuck ones."""
+
+    robots: int
+    d_r_m: float
+    settings: DeadlockSettings = field(default_factory=DeadlockSettings)
+    resolved: Array = field(init=False)
+    detected: Array = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.resolved = np.zeros(self.robots, int)
+        self.detected = np.zeros(self.robots, int)
+        self._best = np.full(self.robots, np.inf)
+        self._since = np.zeros(self.robots)
+        self._pending = np.zeros(self.robots, bool)
+
+    def check(self, t_s: float, agents: Sequence[Agent], dt_s: float) -> None:
+        """After a sampling time: update progress, count resolutions, reroute the stuck."""
+        s = self.settings
+        positions = np.array([a.state.position for a in agents])
+        radii = np.array([a.model.radius_m for a in agents])
+        for i, a in enumerate(agents):
+            distance = float(np.linalg.norm(positions[i] - a.goal))
+            if distance < self._best[i] - s.progress_m or a.settled(dt_s):
+                self._best[i], self._since[i] = min(distance, self._best[i]), t_s
+                if self._pending[i]:
+                    self.resolved[i] += 1
+                    self._pending[i] = False
+                continue
+            if t_s - self._since[i] < s.window_s:
+                continue
+            gaps = np.linalg.norm(positions - positions[i], axis=1) - radii - radii[i]
+            blockers = [j for j in range(len(agents)) if j != i and gaps[j] < self.d_r_m]
+            self.detected[i] += 1
+            self._pending[i] = a.reroute(positions[blockers], radii[blockers])
+            self._best[i], self._since[i] = distance, t_s
