@@ -7,7 +7,8 @@ across its way, and the safety layer holds robots that would otherwise collide.
 
 **Resolution** (a detour on the guidance graph). The stuck robot's chord is laid anew along the
 shortest path from where it stands to its goal among the static obstacles *and* the robots that
-block it -- every robot within ``d_r`` of its footprint, taken as a disc where it stands
+block it -- every robot within ``2 d_r`` of its footprint (where the repulsion of the two
+meets), taken as a disc where it stands
 (:meth:`~qpcoord.agents.protocol.Agent.reroute`). The visibility graph picks one side of each
 blocker deterministically, which breaks the symmetry that kept the robots balanced. Its window
 then starts over; a resolution *counts* (``deadlocks_resolved``) when the robot gains
@@ -66,7 +67,7 @@ class DeadlockMonitor:
             if t_s - self._since[i] < s.window_s:
                 continue
             gaps = np.linalg.norm(positions - positions[i], axis=1) - radii - radii[i]
-            blockers = [j for j in range(len(agents)) if j != i and gaps[j] < self.d_r_m]
+            blockers = [j for j in range(len(agents)) if j != i and gaps[j] < 2 * self.d_r_m]
             self.detected[i] += 1
             self._pending[i] = a.reroute(positions[blockers], radii[blockers])
             self._best[i], self._since[i] = distance, t_s
