@@ -30,6 +30,7 @@ import statistics  # noqa: E402
 from collections.abc import Callable  # noqa: E402
 
 import numpy as np  # noqa: E402
+from report import Report  # noqa: E402
 
 from qpcoord import solve  # noqa: E402
 from qpcoord.agents.planar import moved_holonomic  # noqa: E402
@@ -98,9 +99,10 @@ def main() -> None:
     args = parser.parse_args()
     sizes = (4, 16) if args.quick else (4, 16, 64, 256)
     steps = 60 if args.quick else STEPS
-    print("| family | N | layer ms median | p95 | µs/robot | QP ms median | afresh ms median "
-          "| afresh/updated | setups | QPs | min clearance m |")  # fmt: skip
-    print("|" + "---|" * 11)
+    out = Report("safety", "The safety layer per sampling time", write=not args.quick)
+    out("| family | N | layer ms median | p95 | µs/robot | QP ms median | afresh ms median "
+        "| afresh/updated | setups | QPs | min clearance m |")  # fmt: skip
+    out("|" + "---|" * 11)
     for family in ("circle", "random"):
         for n in sizes:
             kept, clearance = run(family, n, steps, reuse=True)
@@ -108,14 +110,14 @@ def main() -> None:
             st, fr = kept.stats, fresh.stats
             med = statistics.median(st.filter_ms)
             fresh_med = statistics.median(fr.filter_ms)
-            print(
+            out(
                 f"| {family} | {n} | {med:.3f} | {pct(st.filter_ms, 95):.3f} | "
                 f"{1e3 * med / n:.1f} | {pct(st.qp_ms, 50):.3f} | {fresh_med:.3f} | "
-                f"{fresh_med / med:.2f} | {st.setups} | {len(st.qp_ms)} | {clearance:.4f} |",
-                flush=True,
+                f"{fresh_med / med:.2f} | {st.setups} | {len(st.qp_ms)} | {clearance:.4f} |"
             )
-    print("\n| scene | update | cycle ms median | layer ms median | layer share of cycle |")
-    print("|---|---|---|---|---|")
+    out()
+    out("| scene | update | cycle ms median | layer ms median | layer share of cycle |")
+    out("|---|---|---|---|---|")
     for n in (4,) if args.quick else (16, 64):
         s = generated("random", n, 0, model="xavier")
         s = s.model_copy(update={"time": s.time.model_copy(update={"limit": 10.0})})
@@ -124,7 +126,8 @@ def main() -> None:
             cycle = float(np.median(result.cycle_ms))
             layer = float(np.median(result.safety_ms))
             share = float(result.safety_ms.sum() / result.cycle_ms.sum())
-            print(f"| {s.name} | {update} | {cycle:.2f} | {layer:.3f} | {share:.1%} |")
+            out(f"| {s.name} | {update} | {cycle:.2f} | {layer:.3f} | {share:.1%} |")
+    out.close()
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from report import Report
 
 from qpcoord import solve
 from qpcoord.scenario.generate import scenario as generated
@@ -35,8 +36,10 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="up to 4 robots: seconds")
     args = parser.parse_args()
     sizes = [n for n in SIZES if n <= (4 if args.quick else args.max_robots)]
-    print("| family | N | force ms/robot | force, all pairs | qp ms/robot | qp, all pairs |")
-    print("|---|---|---|---|---|---|")
+    title = "Scaling: median cycle time per robot over the first 5 s, ratio to N = 2"
+    out = Report("scaling", title, write=not args.quick)
+    out("| family | N | force ms/robot | force, all pairs | qp ms/robot | qp, all pairs |")
+    out("|---|---|---|---|---|---|")
     for family in ("circle", "random"):
         base: dict[str, float] = {}
         for n in sizes:
@@ -47,7 +50,8 @@ def main() -> None:
                     key = f"{update}{index}"
                     base.setdefault(key, ms)
                     cells.append(f"{ms:.3f} ({ms / base[key]:.1f}x)")
-            print(f"| {family} | {n} | " + " | ".join(cells) + " |", flush=True)
+            out(f"| {family} | {n} | " + " | ".join(cells) + " |")
+    out.close()
 
 
 if __name__ == "__main__":

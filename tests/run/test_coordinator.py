@@ -18,7 +18,12 @@ def _intruder_scenario(modification: str) -> Scenario:
     data: dict[str, Any] = scenario_dict(
         name=f"intruder-{modification}",
         # The paper's raw method: the safety layer would keep the intruder off b.
-        method={"modification": modification, "safety": False},
+        method={
+            "modification": modification,
+            "safety": False,
+            "deadlock_window": 0,
+            "repulsion": "current",
+        },
         robots=[
             {
                 "name": "a",
@@ -110,9 +115,13 @@ def test_equal_priorities_are_treated_alike_whatever_their_order() -> None:
     np.testing.assert_allclose(
         forward.trajectory("left")[:, :2], backward.trajectory("left")[:, :2], atol=1e-9
     )
-    left, right = forward.trajectory("left")[:, :2], forward.trajectory("right")[:, :2]
-    np.testing.assert_allclose(left, -right, atol=1e-6)  # point symmetry of the swap
     assert forward.metrics.collisions == 0
+    # The chord updates keep the swap's point symmetry; a deadlock detour picks its side in
+    # world coordinates (README, "Known limitations"), so that claim is the rule-free method's.
+    rule_free = scenario_dict(name="swap", robots=robots, method={"deadlock_window": 0})
+    symmetric = solve(parse_scenario(rule_free))
+    left, right = symmetric.trajectory("left")[:, :2], symmetric.trajectory("right")[:, :2]
+    np.testing.assert_allclose(left, -right, atol=1e-6)  # point symmetry of the swap
 
 
 def test_a_run_that_cannot_finish_stops_at_the_time_limit() -> None:
