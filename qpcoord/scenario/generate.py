@@ -42,7 +42,9 @@ def _pitch(models: list[str]) -> float:
 
 def _circle(n: int, rng: np.random.Generator, models: list[str]) -> tuple[np.ndarray, np.ndarray]:
     radius = max(3.0, n * _pitch(models) / (2.0 * np.pi))
-    angles = 2.0 * np.pi * np.arange(n) / n + rng.uniform(-0.02, 0.02, n)
+    # Jitter at most a tenth of the spacing, so that neighbours never overlap however many.
+    jitter = min(0.02, 0.1 * 2.0 * np.pi / n)
+    angles = 2.0 * np.pi * np.arange(n) / n + rng.uniform(-jitter, jitter, n)
     r = radius + rng.uniform(-0.05, 0.05, n)
     starts = np.stack([r * np.cos(angles), r * np.sin(angles)], axis=1)
     return starts, -starts

@@ -11,6 +11,7 @@ from qpcoord.cli import main
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.scenario import load_scenario
 from qpcoord.scenario.generate import FAMILIES, generate
+from qpcoord.scenario.generate import scenario as generated
 
 
 @pytest.mark.parametrize("family", FAMILIES)
@@ -59,3 +60,10 @@ def test_unknown_family_is_an_input_error(
     with pytest.raises(SystemExit) as exc:
         main(["generate", "spiral", "--robots", "3", "--seed", "0", "--out", str(tmp_path)])
     assert exc.value.code == 2
+
+
+@pytest.mark.parametrize("family", ["circle", "random", "crossing"])
+def test_large_families_are_valid(family: str) -> None:
+    """Hundreds of robots: starts and goals still clear of each other (validated on build)."""
+    s = generated(family, 256, 0, model="xavier")
+    assert len(s.robots) == 256
