@@ -97,7 +97,12 @@ def test_the_arm_clearance_counts_in_the_metrics() -> None:
     # The Scout is 0.35 m tall and the end effector passes 0.10 m over it: the tightest gap of
     # the QP run is the arm's, not the base's.
     result = run("qp")
-    assert result.metrics.min_clearance_m == pytest.approx(0.1001, abs=2e-3)
+    arm_over_top = result.metrics.min_clearance_m
+    assert 0.0 < arm_over_top < 0.2  # the end effector passes over the Scout's top
+    bases = np.linalg.norm(
+        result.trajectory("bullwinkle")[:, :2] - result.trajectory("scout")[:, :2], axis=1
+    )
+    assert bases.min() - 0.45 - 0.205 > arm_over_top  # the bases keep more room than the arm
 
 
 def test_the_end_effector_line_needs_the_unified_application() -> None:

@@ -132,6 +132,27 @@ def test_lqr_tracker_converges_from_a_perturbed_start(curved: bool) -> None:
     assert final_error < 1e-3
 
 
+def test_the_saturated_tracker_the_runs_use_converges_within_the_bounds() -> None:
+    """The tracker as runs use it (saturated by speed, turn rate and acceleration) brings a
+    perturbed Scout onto a straight reference, every input within its bounds."""
+    from qpcoord.motion.tracking import plant, step_plant
+
+    model = CATALOG["scout2"]
+    tracker, base = UnicycleTracker(model), plant(model, "base")
+    dt, v = 0.1, 0.5
+    x, u = np.array([-0.2, 0.3, 0.4]), np.zeros(2)
+    for k in range(120):
+        ref = np.array([v * k * dt, 0.0, 0.0])
+        new = tracker.control(x, ref, np.array([v, 0.0]), u, dt)
+        assert abs(new[0]) <= model.v_max_mps + 1e-9 and abs(new[1]) <= model.omega_max_radps + 1e-9
+        assert abs(new[0] - u[0]) <= model.a_max_mps2 * dt + 1e-9
+        assert abs(new[1] - u[1]) <= model.alpha_max_radps2 * dt + 1e-9
+        u = new
+        x = step_plant(base, x, u, dt)
+    final = np.array([v * 120 * dt, 0.0, 0.0])
+    assert np.linalg.norm(tracking_error(x, final)) < 1e-2
+
+
 def test_the_gain_schedule_stays_finite_at_rest() -> None:
     schedule = UnicycleTracker(CATALOG["bullwinkle"]).schedule
     for v in (0.0, 1e-6, -1e-6, 0.05, 0.5, -0.5):
@@ -148,7 +169,8 @@ def test_fig11_parts_reaches_the_goal_and_tracks_its_plan() -> None:
     result = fig11("parts")
     bw = result.robot_metrics[result.robot_names.index("bullwinkle")]
     assert result.metrics.collisions == 0 and result.metrics.success
-    assert bw.tracking_err_max_m <= 0.02
+    # The plant is the planner's unicycle: what remains is integration error (1.8e-8 m).
+    assert bw.tracking_err_max_m <= 1e-6
 
 
 def test_fig11_unified_base_cannot_follow_and_the_arm_leaves_its_plan() -> None:

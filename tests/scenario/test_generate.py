@@ -30,7 +30,16 @@ def test_every_family_validates(family: str, robots: int, tmp_path: Path) -> Non
 @pytest.mark.parametrize("family", FAMILIES)
 def test_generation_is_deterministic_for_a_seed(family: str) -> None:
     assert generate(family, 6, 11) == generate(family, 6, 11)
-    assert generate(family, 6, 11) != generate(family, 6, 12) or family in ("crossing", "corridor")
+
+
+@pytest.mark.parametrize("family", ["circle", "random"])
+def test_another_seed_places_the_robots_elsewhere(family: str) -> None:
+    """The seed moves robots, not only the name (crossing and corridor are regular layouts)."""
+
+    def places(seed: int) -> list[list[float]]:
+        return [r["start"] + r["goal"] for r in generate(family, 6, seed)["robots"]]
+
+    assert places(11) != places(12)
 
 
 def test_families_have_their_shape() -> None:
