@@ -31,6 +31,9 @@ import numpy as np
 from qpcoord.geometry import Array
 from qpcoord.robots.model import BASE_DOF, RobotModel
 
+#: Halvings of the step when a projected configuration breaks a bound.
+BISECTIONS = 30
+
 
 @dataclass(frozen=True)
 class ArmState:
@@ -84,7 +87,36 @@ class ManipulatorDrive:
         brake = np.sqrt(2.0 * m.a_max_mps2 * m.v_max_mps * rest_s) / m.v_max_mps
         ramp = m.a_max_mps2 * dt_s / m.v_max_mps
         rate = float(min(1.0, brake, state.rate + ramp, rest_s / dt_s))
-        q = point_at_time(path, times, rate * dt_s)
-        if self.project is not None:
-            q = self.project(q)
-        return ArmState(np.clip(q, self.lower, self.upper), rate)
+        q0 = np.asarray(path[0], dtype=float)
+        tau = rate * dt_s
+        q = self._target(path, times, tau)
+        if not self.within_bounds(q0, q, dt_s):
+            # Projecting onto the line can ask for more than the bounds allow: the longest
+            # shorter step whose projection keeps every bound (a step of zero always does).
+            lo, hi, q = 0.0, tau, q0
+            for _ in range(BISECTIONS):
+                mid = 0.5 * (lo + hi)
+                trial = self._target(path, times, mid)
+                if self.within_bounds(q0, trial, dt_s):
+                    lo, q = mid, trial
+                else:
+                    hi = mid
+            rate *= lo / tau
+        return ArmState(q, rate)
+
+    def _target(self, path: Array, times: Array, tau_s: float) -> Array:
+        q = point_at_time(path, times, tau_s)
+        return self.project(q) if self.project is not None else q
+
+    def within_bounds(self, q0: Array, q: Array, dt_s: float) -> bool:
+        """The step ``q0 -> q`` over ``dt_s`` keeps the base speed, turn rate and joint speed
+        bounds, and ``q`` the joint limits (to rounding)."""
+        m, d = self.model, np.abs(q - q0)
+        tol = 1.0 + 1e-9
+        return bool(
+            np.linalg.norm(d[:2]) <= m.v_max_mps * dt_s * tol
+            and d[2] <= m.omega_max_radps * dt_s * tol
+            and np.all(d[BASE_DOF:] <= m.arm_speed_max_radps * dt_s * tol)
+            and np.all(q >= self.lower - 1e-12)
+            and np.all(q <= self.upper + 1e-12)
+        )

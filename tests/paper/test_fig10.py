@@ -77,8 +77,7 @@ def test_joint_limits_and_speed_bounds_hold(update: str) -> None:
     assert np.all(q >= arm.lower) and np.all(q <= arm.upper)
     dt = result.scenario.time.dt
     step = np.abs(np.diff(q, axis=0))
-    # The QP's executed motion is projected onto the line: a second-order correction.
-    slack = 1.05 if update == "qp" else 1.0 + 1e-9
+    slack = 1.0 + 1e-9  # exactly, to rounding, though the QP's motion is held on the line
     assert np.linalg.norm(np.diff(q[:, :2], axis=0), axis=1).max() <= 0.5 * dt * slack
     assert step[:, 3:].max() <= 1.0 * dt * slack
 
