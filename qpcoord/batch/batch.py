@@ -167,14 +167,26 @@ class BatchOutcome:
 
 
 class Progress:
-    """A bar on a terminal, one line per finished task otherwise."""
+    """A bar on a terminal (runs done of all, failed, elapsed, estimated time left), one line per
+    finished run otherwise."""
 
     def __init__(self, total: int, log: Callable[[str], None], tty: bool) -> None:
-        self.total, self.done, self.log, self.tty = total, 0, log, tty
+        self.total, self.done, self.failed, self.log, self.tty = total, 0, 0, log, tty
         self.start = time.perf_counter()
+
+    def bar(self, width: int = 30) -> str:
+        elapsed = time.perf_counter() - self.start
+        filled = width * self.done // max(self.total, 1)
+        left = elapsed / self.done * (self.total - self.done) if self.done else float("nan")
+        eta = f"{left:.0f} s" if math.isfinite(left) else "?"
+        return (
+            f"[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} done, "
+            f"{self.failed} failed, {elapsed:.0f} s, about {eta} left"
+        )
 
     def __call__(self, outcome: TaskOutcome) -> None:
         self.done += 1
+        self.failed += bool(outcome.error)
         row = outcome.run_row
         what = f"{row['scenario']} [{row['update']}]"
         if outcome.error:
@@ -186,11 +198,7 @@ class Progress:
                 f"wall={row['wall_s']:.2f} s"
             )
         if self.tty:
-            width = 30
-            filled = width * self.done // max(self.total, 1)
-            elapsed = time.perf_counter() - self.start
-            bar = "#" * filled + "." * (width - filled)
-            sys.stderr.write(f"\r[{bar}] {self.done}/{self.total} {elapsed:.0f} s ")
+            sys.stderr.write(f"\r{self.bar()} ")
             if outcome.error:
                 sys.stderr.write("\n" + line + "\n")
             if self.done == self.total:

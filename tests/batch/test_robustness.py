@@ -119,3 +119,16 @@ def test_sigterm_and_ctrl_c_stop_a_batch_cleanly(tmp_path: Path, sig: signal.Sig
     assert not list(out.glob("*/.*"))  # only complete run folders
     done = {p.parent.parent.name for p in out.glob("*/force/summary.json")}
     assert done and {k[0] for k in rows(out / "runs.csv")} == done  # their rows are kept
+
+
+def test_the_progress_bar_counts_done_failed_and_time_left() -> None:
+    from qpcoord.batch.batch import Progress, Task, TaskOutcome, _error_row
+    from qpcoord.scenario import parse_scenario
+    from tests.conftest import scenario_dict
+
+    task = Task("x.yaml", parse_scenario(scenario_dict()), "force", "out")
+    progress = Progress(4, log=lambda _: None, tty=False)
+    assert "0/4 done, 0 failed" in progress.bar() and "? left" in progress.bar()
+    progress(TaskOutcome(task, _error_row("tiny", "force", "boom"), [], "failed"))
+    bar = progress.bar()
+    assert "1/4 done, 1 failed" in bar and "s left" in bar and bar.startswith("[#######.")
