@@ -30,7 +30,7 @@ import statistics  # noqa: E402
 from collections.abc import Callable  # noqa: E402
 
 import numpy as np  # noqa: E402
-from report import Report  # noqa: E402
+from _report import Report  # noqa: E402
 
 from qpcoord import solve  # noqa: E402
 from qpcoord.agents.planar import moved_holonomic  # noqa: E402

@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from report import Report
+from _report import Report
 
 from qpcoord import solve
 from qpcoord.scenario.generate import scenario as generated

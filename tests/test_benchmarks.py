@@ -9,7 +9,9 @@ import pytest
 
 from tests.conftest import ROOT
 
-BENCHMARKS = sorted(p.name for p in (ROOT / "benchmarks").glob("*.py"))
+BENCHMARKS = sorted(
+    p.name for p in (ROOT / "benchmarks").glob("*.py") if not p.name.startswith("_")
+)
 
 
 def test_every_benchmark_is_listed() -> None:
