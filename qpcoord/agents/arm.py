@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qpcoord.agents.fields import robot_cylinders, robot_ranges, with_robots
-from qpcoord.agents.protocol import Surroundings
+from qpcoord.agents.protocol import AgentOutcome, Surroundings
 from qpcoord.chords.arm_forces import ArmChordParams, control_point_paths
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.errors import UnsupportedError
@@ -88,6 +88,7 @@ class ArmPart:
     goal_q: Array
     ee_segment: tuple[Array, Array]
     static_ranges_m: Array
+    world_3d: ObstacleField3D
     chord: Chord | None = None
     joint_plan: JointPlan | None = None
     planned_q: Array | None = None
@@ -135,15 +136,25 @@ class ArmPart:
         for j in range(1, chord.poses.shape[0] - 1):
             chord.poses[j] = line.project(self.arm, chord.poses[j])
 
+    def at_goal(self, tol_rad: float) -> bool:
+        """Every arm joint within ``tol_rad`` of its goal."""
+        return bool(np.all(np.abs(self.state.q[3:] - self.goal_q[3:]) <= tol_rad))
+
+    def outcome(self, tracking_err_max_m: float, tol_rad: float) -> AgentOutcome:
+        return AgentOutcome(
+            tracking_err_max_m, self.ee_dev_max_m, self.ee_plan_dev_max_m, self.at_goal(tol_rad)
+        )
+
     def clearance_series(
-        self, poses: Array, joints: Array, others: Array, radii_m: Array, heights_m: Array,
-        world: ObstacleField3D,
-    ) -> Array:  # fmt: skip
-        """Sampled clearance (T,) of the arm's points (not the base disc) from everything."""
+        self, poses: Array, joints: Array | None, others: Array, radii_m: Array, heights_m: Array
+    ) -> Array:
+        """Sampled clearance (T,) of the arm's points (not the base disc) from the robots
+        ``others`` (T, K, 2) and the static world."""
+        assert joints is not None, "a manipulator records its joints"
         out = np.full(poses.shape[0], np.inf)
         for t in range(poses.shape[0]):
             q = np.concatenate([poses[t], joints[t]])
-            field = with_robots(world, others[t], radii_m, heights_m)
+            field = with_robots(self.world_3d, others[t], radii_m, heights_m)
             d = min_clearance(self.arm, q, field, base=False)
             out[t] = d.min() if d.size else np.inf
         return out
@@ -184,6 +195,7 @@ def make_arm_part(
         goal_q=q_goal,
         ee_segment=segment,
         static_ranges_m=np.clip(min_clearance(arm, q_goal, world, base=True), 0.0, method.d_r),
+        world_3d=world,
         chord=Chord.straight(q_start, q_goal, method.way_poses, Modification(method.modification))
         if parts
         else None,

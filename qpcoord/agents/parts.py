@@ -17,7 +17,6 @@ import numpy as np
 from qpcoord.agents.arm import ArmPart, make_arm_part
 from qpcoord.agents.planar import PlanarAgent, make_planar
 from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surroundings
-from qpcoord.agents.unified import arm_at_goal
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.geometry import Array
 from qpcoord.motion.arm import ArmState
@@ -38,7 +37,6 @@ class PartsAgent:
     base: PlanarAgent
     arm: ArmPart
     method: Method
-    world: StaticWorld
 
     @property
     def name(self) -> str:
@@ -114,7 +112,7 @@ class PartsAgent:
         self.arm.track_deviation(self.arm.state.q)
 
     def settled(self, dt_s: float) -> bool:
-        return self.base.settled(dt_s) and arm_at_goal(self.arm, self.method.heading_tolerance)
+        return self.base.settled(dt_s) and self.arm.at_goal(self.method.heading_tolerance)
 
     def reroute(self, centres: Array, radii_m: Array) -> bool:
         return self.base.reroute(centres, radii_m)
@@ -123,18 +121,12 @@ class PartsAgent:
         return Sample(self.base.sample().pose, self.arm.state.q[3:].copy(), self._q_on_base())
 
     def outcome(self) -> AgentOutcome:
-        return AgentOutcome(
-            self.base.tracking_err_max_m, self.arm.ee_dev_max_m, self.arm.ee_plan_dev_max_m,
-            arm_at_goal(self.arm, self.method.heading_tolerance),
-        )  # fmt: skip
+        return self.arm.outcome(self.base.tracking_err_max_m, self.method.heading_tolerance)
 
     def arm_clearance(
         self, poses: Array, joints: Array | None, others: Array, radii_m: Array, heights_m: Array
     ) -> Array | None:
-        assert joints is not None
-        return self.arm.clearance_series(
-            poses, joints, others, radii_m, heights_m, self.world.field_3d()
-        )
+        return self.arm.clearance_series(poses, joints, others, radii_m, heights_m)
 
 
 def make_parts(index: int, spec: Robot, model: RobotModel, update: str, method: Method,
@@ -144,4 +136,4 @@ def make_parts(index: int, spec: Robot, model: RobotModel, update: str, method: 
         spec, model, manipulator_for(model), method, update, world.field_3d(), parts=True
     )
     base = make_planar(index, spec, model, update, method, world)
-    return PartsAgent(base=base, arm=arm, method=method, world=world)
+    return PartsAgent(base=base, arm=arm, method=method)

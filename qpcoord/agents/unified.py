@@ -41,10 +41,6 @@ def base_state_after(old: Array, q: Array, dt_s: float) -> BaseState:
     )  # fmt: skip
 
 
-def arm_at_goal(arm: ArmPart, tol_rad: float) -> bool:
-    return bool(np.all(np.abs(arm.state.q[3:] - arm.goal_q[3:]) <= tol_rad))
-
-
 @dataclass
 class UnifiedAgent:
     """A manipulator planned as one configuration-space chord."""
@@ -59,7 +55,6 @@ class UnifiedAgent:
     goal_heading_rad: float
     arm: ArmPart
     method: Method
-    world: StaticWorld
     base: TrackedBase | None = None
     tracking_err_max_m: float = 0.0
     _path: Array | None = None
@@ -152,7 +147,7 @@ class UnifiedAgent:
     def settled(self, dt_s: float) -> bool:
         return at_goal_pose(
             self.state, self.goal, self.goal_heading_rad, self.model, self.method, dt_s
-        ) and arm_at_goal(self.arm, self.method.heading_tolerance)
+        ) and self.arm.at_goal(self.method.heading_tolerance)
 
     def reroute(self, centres: Array, radii_m: Array) -> bool:
         """A configuration chord keeps its shape: the arm's posture along it is the plan."""
@@ -170,18 +165,12 @@ class UnifiedAgent:
         )
 
     def outcome(self) -> AgentOutcome:
-        return AgentOutcome(
-            self.tracking_err_max_m, self.arm.ee_dev_max_m, self.arm.ee_plan_dev_max_m,
-            arm_at_goal(self.arm, self.method.heading_tolerance),
-        )  # fmt: skip
+        return self.arm.outcome(self.tracking_err_max_m, self.method.heading_tolerance)
 
     def arm_clearance(
         self, poses: Array, joints: Array | None, others: Array, radii_m: Array, heights_m: Array
     ) -> Array | None:
-        assert joints is not None
-        return self.arm.clearance_series(
-            poses, joints, others, radii_m, heights_m, self.world.field_3d()
-        )
+        return self.arm.clearance_series(poses, joints, others, radii_m, heights_m)
 
 
 def make_unified(index: int, spec: Robot, model: RobotModel, update: str, method: Method,
@@ -204,6 +193,5 @@ def make_unified(index: int, spec: Robot, model: RobotModel, update: str, method
         goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
         arm=arm,
         method=method,
-        world=world,
         base=TrackedBase(model) if model.drive.is_nonholonomic else None,
     )
