@@ -53,8 +53,8 @@ WARM_MAX_ITER = 30
 
 
 def ipopt_options(settings: PlannerSettings, *, warm: bool) -> dict[str, Any]:
-    """IPOPT's options: bounded by iterations only, never by time (no ``max_cpu_time`` or
-    ``max_wall_time``), so a plan is the same on any machine and under any load. A warm start
+    """IPOPT's options: bounded by iterations only, never by CPU or wall time, so a plan is the
+    same on any machine and under any load. A warm start
     begins from the shifted primal-dual solution with a small barrier."""
     options: dict[str, Any] = {
         "expand": True,
