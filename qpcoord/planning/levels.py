@@ -79,6 +79,8 @@ class LevelPlanners:
     bounds: Array
     settings: PlannerSettings
     planners: dict[tuple[int, tuple[int, ...]], LevelPlanner] = field(default_factory=dict)
+    #: Obstacles within reach that solves left out for want of slots (see LevelPlanner.solve).
+    dropped: int = 0
 
     def get(
         self,
@@ -181,7 +183,8 @@ def _plan_group(
         level, tuple(r.index for r in group), tuple(r.model for r in group),
         soft_obstacles=decomposed,
     )  # fmt: skip
-    plans, _ = planner.solve(t_s, states, controls, refs, headings, goal_in_reach, obstacles)
+    plans, stats = planner.solve(t_s, states, controls, refs, headings, goal_in_reach, obstacles)
+    planners.dropped += stats.dropped
     for k, r in enumerate(group):
         assert r.base is not None
         if plans is not None:

@@ -48,6 +48,8 @@ from qpcoord.motion.plan import Plan
 from qpcoord.planning.problem import Obstacles, PlannerSettings
 from qpcoord.robots.model import Drive, RobotModel
 
+#: How far a plan may stray from its reference (m), for counting obstacles within reach.
+REACH_M = 1.0
 #: Iterations a warm-started replan gets before it is retried from a cold start.
 WARM_MAX_ITER = 30
 
@@ -82,6 +84,8 @@ class SolveStats:
     status: str
     iterations: int
     wall_ms: float
+    #: Obstacles within reach of a reference left out for want of slots.
+    dropped: int = 0
 
 
 @dataclass
@@ -295,7 +299,9 @@ class LevelPlanner:
         ``heading_on`` (R,) the goal heading and whether it is within the horizon. Returns
         ``None`` plans when IPOPT fails or times out.
         """
-        slots = obstacles.nearest(refs, self.settings.obstacle_slots)
+        # Within reach: an obstacle the plan could meet if it strays REACH_M from its reference.
+        reach = max(m.radius_m for m in self.models) + self.settings.margin_m + REACH_M
+        slots, dropped = obstacles.nearest(refs, self.settings.obstacle_slots, reach)
         heading = np.stack([goal_headings, heading_on.astype(float)])
         p = np.concatenate(
             [
@@ -330,7 +336,7 @@ class LevelPlanner:
             if ok:
                 break
         wall_ms = (time.perf_counter() - start) * 1e3
-        result = SolveStats(ok, status, iterations, wall_ms)
+        result = SolveStats(ok, status, iterations, wall_ms, dropped)
         if not ok:
             self._previous = self._duals = None
             return None, result

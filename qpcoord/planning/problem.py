@@ -58,15 +58,21 @@ class Obstacles:
     def empty(cls, knots: int) -> Obstacles:
         return cls(np.zeros((0, knots + 1, 2)), np.zeros(0))
 
-    def nearest(self, refs: Array, slots: int) -> Obstacles:
-        """The ``slots`` obstacles that come closest to the references (R, N+1, 2), padded."""
+    def nearest(self, refs: Array, slots: int, reach_m: float = np.inf) -> tuple[Obstacles, int]:
+        """The ``slots`` obstacles that come closest to the references (R, N+1, 2), padded, and
+        how many of those left out come within ``reach_m`` of a reference (beyond their radius):
+        obstacles the plan could have had to avoid, dropped."""
         knots = refs.shape[1] - 1
+        dropped = 0
         if self.radii_m.shape[0] > slots:
             gap = np.linalg.norm(self.paths[:, None] - refs[None], axis=-1).min(axis=(1, 2))
-            keep = np.argsort(gap - self.radii_m)[:slots]
+            order = np.argsort(gap - self.radii_m)
+            keep, rest = order[:slots], order[slots:]
+            dropped = int(np.count_nonzero(gap[rest] - self.radii_m[rest] < reach_m))
             paths, radii = self.paths[keep], self.radii_m[keep]
         else:
             paths, radii = self.paths, self.radii_m
         pad = slots - radii.shape[0]
         far = np.full((pad, knots + 1, 2), FAR_M) + np.arange(pad)[:, None, None] * 10.0
-        return Obstacles(np.concatenate([paths, far]), np.concatenate([radii, np.zeros(pad)]))
+        kept = Obstacles(np.concatenate([paths, far]), np.concatenate([radii, np.zeros(pad)]))
+        return kept, dropped

@@ -27,7 +27,7 @@ RUN_COLUMNS = (
     "scenario", "update", "success", "collisions", "min_clearance_m", "makespan_s",
     "path_ratio_mean", "path_ratio_max", "jerk_mean", "ee_line_dev_max_m", "cycle_ms_median",
     "cycle_ms_p95", "solver_failures", "safety_active_frac", "safety_infeasible",
-    "deadlocks_resolved", "wall_s", "error",
+    "deadlocks_resolved", "planner_obstacles_dropped", "wall_s", "error",
 )  # fmt: skip
 ROBOT_COLUMNS = (
     "scenario", "update", "robot", "model", "priority", "reached", "time_to_goal_s",
@@ -79,6 +79,7 @@ class RunResult:
     safety_infeasible: Array | None = None
     safety_ms: Array = field(default_factory=lambda: np.zeros(0))
     deadlocks_resolved: Array | None = None
+    planner_obstacles_dropped: int = 0
 
     @property
     def steps(self) -> int:
@@ -120,6 +121,7 @@ class RunResult:
             "deadlocks_resolved": ""
             if self.deadlocks_resolved is None
             else int(self.deadlocks_resolved.sum()),
+            "planner_obstacles_dropped": self.planner_obstacles_dropped,
             "wall_s": self.wall_s,
             "error": "",
         }

@@ -110,4 +110,6 @@ def solve(
             break
     wall_s = time.perf_counter() - wall_start
     resolved = None if deadlocks is None else deadlocks.resolved
-    return recorder.result(scenario, update, world, failures, wall_s, safety, resolved)
+    return recorder.result(
+        scenario, update, world, failures, wall_s, safety, resolved, planners.dropped
+    )

@@ -72,6 +72,7 @@ class Recorder:
         wall_s: float,
         safety: SafetyFilter | None,
         deadlocks_resolved: Array | None = None,
+        planner_obstacles_dropped: int = 0,
     ) -> RunResult:
         m = scenario.method
         times = np.asarray(self.times)
@@ -119,4 +120,5 @@ class Recorder:
             safety_infeasible=None if safety is None else safety.stats.infeasible.copy(),
             safety_ms=np.zeros(0) if safety is None else np.asarray(safety.stats.filter_ms),
             deadlocks_resolved=deadlocks_resolved,
+            planner_obstacles_dropped=planner_obstacles_dropped,
         )

@@ -192,3 +192,15 @@ def test_every_base_type_is_a_python_control_plant() -> None:
     unicycle = plant(CATALOG["scout2"])
     x = step_plant(unicycle, np.zeros(3), np.array([0.5, 0.25]), 2.0)
     np.testing.assert_allclose(x, unicycle_exact(np.zeros(3), 0.5, 0.25, 2.0), atol=1e-4)
+
+
+def test_obstacles_left_out_within_reach_are_counted() -> None:
+    """Eight slots, ten obstacles: the two left out count when near a reference, not when far."""
+    refs = np.zeros((1, N + 1, 2))
+    near = np.array([[0.5 + 0.1 * k, 0.0] for k in range(10)])
+    far = np.vstack([near[:8], [[50.0, 0.0], [60.0, 0.0]]])
+    for centres, expected in ((near, 2), (far, 0)):
+        paths = np.repeat(centres[:, None, :], N + 1, axis=1)
+        kept, dropped = Obstacles(paths, np.full(10, 0.2)).nearest(refs, 8, reach_m=1.5)
+        assert dropped == expected and kept.radii_m.shape == (8,)
+        np.testing.assert_array_equal(np.sort(kept.paths[:, 0, 0]), np.sort(centres[:8, 0]))
