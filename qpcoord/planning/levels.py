@@ -204,9 +204,9 @@ def _future(robot: PlanningRobot, planned: set[int], times: Array) -> Array | No
     return np.repeat(np.array([[robot.state.x_m, robot.state.y_m]]), times.shape[0], axis=0)
 
 
-def static_planning_obstacles(world: StaticWorld, knots: int) -> Obstacles:
+def static_planning_obstacles(world: StaticWorld, settings: PlannerSettings) -> Obstacles:
     """Static discs, and samples of polygon boundaries, as obstacle slots that stand still."""
-    spacing = PlannerSettings().polygon_spacing_m
+    knots, spacing = settings.knots, settings.polygon_spacing_m
     centres: list[Array] = list(world.circle_centres)
     radii: list[float] = [float(r) for r in world.circle_radii_m]
     for polygon in world.polygons:

@@ -56,8 +56,9 @@ def solve(
     world_3d = world.field_3d()
     agents = make_agents(scenario, update, world)
     order = sorted(range(len(agents)), key=lambda i: agents[i].priority)
-    planners = LevelPlanners(dt, world.bounds, PlannerSettings(knots=m.plan_knots))
-    static_obstacles = static_planning_obstacles(world, m.plan_knots)
+    planner_settings = PlannerSettings(knots=m.plan_knots)
+    planners = LevelPlanners(dt, world.bounds, planner_settings)
+    static_obstacles = static_planning_obstacles(world, planner_settings)
     # How far a way pose can move in this sampling time's updates: exact for the QP (its
     # trust region); the force step alpha |ef + rf| stays below it but deep inside obstacles.
     travel = iterations * m.trust_region * np.sqrt(2.0)
