@@ -261,6 +261,17 @@ class TrackedAgent(PlanarAgent):
         self._moved(self._base().plan_error(self.state, t_s + dt_s))
 
 
+def start_state(spec: Robot) -> BaseState:
+    """A scenario robot's base at rest at its start pose (heading wrapped)."""
+    x, y, theta = spec.start.base
+    return BaseState(float(x), float(y), float(wrap_angle(theta)))
+
+
+def goal_heading(spec: Robot) -> float:
+    """A scenario robot's goal heading, wrapped to (-pi, pi]."""
+    return float(wrap_angle(spec.goal.base[2]))
+
+
 def initial_chord(
     start: Array, goal: Array, radius_m: float, method: Method, world: StaticWorld
 ) -> tuple[Chord, Array]:
@@ -292,10 +303,10 @@ def make_planar(index: int, spec: Robot, model: RobotModel, update: str, method:
         name=spec.name,
         priority=spec.priority,
         model=model,
-        state=BaseState(float(start[0]), float(start[1]), float(wrap_angle(start[2]))),
+        state=start_state(spec),
         chord=chord,
         goal=goal,
-        goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
+        goal_heading_rad=goal_heading(spec),
         params=ChordParams(
             k_c=spec.k_c_base,
             k_r=method.k_r,

@@ -16,7 +16,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from qpcoord.agents.arm import ArmPart, make_arm_part
-from qpcoord.agents.planar import at_goal_pose, distance_to_polyline, tracked_body
+from qpcoord.agents.planar import (
+    at_goal_pose,
+    distance_to_polyline,
+    goal_heading,
+    start_state,
+    tracked_body,
+)
 from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surroundings
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.geometry import Array, wrap_angle
@@ -179,18 +185,17 @@ def make_unified(index: int, spec: Robot, model: RobotModel, update: str, method
     arm = make_arm_part(
         spec, model, manipulator_for(model), method, update, world.field_3d(), parts=False
     )
-    start = spec.start.base
     return UnifiedAgent(
         index=index,
         name=spec.name,
         priority=spec.priority,
         model=model,
-        state=BaseState(float(start[0]), float(start[1]), float(wrap_angle(start[2]))),
+        state=start_state(spec),
         chord=Chord.straight(
             arm.state.q, arm.goal_q, method.way_poses, Modification(method.modification)
         ),
         goal=np.asarray(spec.goal.base[:2], float),
-        goal_heading_rad=float(wrap_angle(spec.goal.base[2])),
+        goal_heading_rad=goal_heading(spec),
         arm=arm,
         method=method,
         base=TrackedBase(model) if model.drive.is_nonholonomic else None,
