@@ -127,15 +127,6 @@ class ArmPart:
     def update(self, chord: Chord, near: Surroundings, iterations: int) -> UpdateReport:
         return self.updater.update(chord, self.field(near), self.params, iterations)
 
-    def project_chord(self, chord: Chord) -> None:
-        """Put the interior way poses back on the end-effector line (resampling in
-        configuration space leaves it to second order)."""
-        line = self.line
-        if line is None:
-            return
-        for j in range(1, chord.poses.shape[0] - 1):
-            chord.poses[j] = line.project(self.arm, chord.poses[j])
-
     def at_goal(self, tol_rad: float) -> bool:
         """Every arm joint within ``tol_rad`` of its goal."""
         return bool(np.all(np.abs(self.state.q[3:] - self.goal_q[3:]) <= tol_rad))
@@ -185,12 +176,12 @@ def make_arm_part(
     options = ArmOptions(frozen_base=parts, ee_line=segment if spec.task.ee_line else None)
     updater = make_arm_update(update, method, arm, options)
     line = updater.line
-    project = (lambda q: line.project(arm, q)) if line is not None else None
+    hold = line.hold if line is not None else None
     return ArmPart(
         arm=arm,
         params=params,
         updater=updater,
-        drive=ManipulatorDrive(model, arm.lower, arm.upper, project),
+        drive=ManipulatorDrive(model, arm.lower, arm.upper, hold),
         state=ArmState(q_start),
         goal_q=q_goal,
         ee_segment=segment,

@@ -89,7 +89,7 @@ class PartsAgent:
     def update(self, near: Surroundings, iterations: int) -> UpdateReport:
         arm = self.arm.update(self._arm_chord(), near, iterations)
         base = self.base.update(near, iterations)
-        return UpdateReport(iterations, arm.failures + base.failures)
+        return UpdateReport(iterations, arm.failures + base.failures, arm.line_failures)
 
     def needs_plan(self) -> bool:
         return self.base.needs_plan()

@@ -77,8 +77,9 @@ class UnifiedAgent:
 
     def prepare(self) -> None:
         if self.chord.modification is Modification.FIRST:
+            # The resampled way poses are off the end-effector line to second order; the
+            # update's first QP step and its line hold bring each back.
             self.chord.reanchor(self.arm.state.q, self._reach_m())
-            self.arm.project_chord(self.chord)
 
     def update(self, near: Surroundings, iterations: int) -> UpdateReport:
         return self.arm.update(self.chord, near, iterations)

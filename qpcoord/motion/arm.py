@@ -16,9 +16,11 @@ time, 1 at full speed) starts at rest, ramps up and brakes for the rest of the p
 base's acceleration bound: ``σ <= sqrt(2 a_max s) / v_max`` with ``s = v_max τ_rest``.
 
 When the scenario keeps the end effector on a line and the chord update is the QP, every
-executed configuration is projected onto that line (the way poses are on it; the straight
-interpolation between two of them is not, to second order), so the hard constraint holds along
-the executed motion, not only at the way poses.
+executed configuration is put on that line by ``hold`` (mink QPs, within the joint limits: the
+way poses are on the line; the straight interpolation between two of them is not, to second
+order), so the hard constraint holds along the executed motion, not only at the way poses.
+Where the held configuration of a step would break a speed bound, or no configuration near it
+is on the line, the step is shortened by bisection (a step of zero always holds).
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ import numpy as np
 from qpcoord.geometry import Array
 from qpcoord.robots.model import BASE_DOF, RobotModel
 
-#: Halvings of the step when a projected configuration breaks a bound.
+#: Halvings of the step when a held configuration breaks a bound.
 BISECTIONS = 30
 
 
@@ -70,13 +72,14 @@ def point_at_time(path: Array, times: Array, tau_s: float) -> Array:
 class ManipulatorDrive:
     """Moves a manipulator along its configuration-space path within its speed bounds.
 
-    ``project`` (optional) maps a configuration onto the end-effector line.
+    ``hold`` (optional) maps a configuration onto the end-effector line, ``None`` where it
+    cannot within the limits.
     """
 
     model: RobotModel
     lower: Array
     upper: Array
-    project: Callable[[Array], Array] | None = None
+    hold: Callable[[Array], Array | None] | None = None
 
     def step(self, state: ArmState, path: Array, dt_s: float) -> ArmState:
         times = segment_times(self.model, path)
@@ -89,24 +92,24 @@ class ManipulatorDrive:
         rate = float(min(1.0, brake, state.rate + ramp, rest_s / dt_s))
         q0 = np.asarray(path[0], dtype=float)
         tau = rate * dt_s
-        q = self._target(path, times, tau)
-        if not self.within_bounds(q0, q, dt_s):
-            # Projecting onto the line can ask for more than the bounds allow: the longest
-            # shorter step whose projection keeps every bound (a step of zero always does).
-            lo, hi, q = 0.0, tau, q0
-            for _ in range(BISECTIONS):
-                mid = 0.5 * (lo + hi)
-                trial = self._target(path, times, mid)
-                if self.within_bounds(q0, trial, dt_s):
-                    lo, q = mid, trial
-                else:
-                    hi = mid
-            rate *= lo / tau
-        return ArmState(q, rate)
+        target = self._target(path, times, tau)
+        if target is not None and self.within_bounds(q0, target, dt_s):
+            return ArmState(target, rate)
+        # Holding the line can ask for more than the bounds allow: the longest shorter step
+        # whose held configuration keeps every bound (a step of zero always does).
+        lo, hi, q = 0.0, tau, q0
+        for _ in range(BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            trial = self._target(path, times, mid)
+            if trial is not None and self.within_bounds(q0, trial, dt_s):
+                lo, q = mid, trial
+            else:
+                hi = mid
+        return ArmState(q, rate * lo / tau)
 
-    def _target(self, path: Array, times: Array, tau_s: float) -> Array:
+    def _target(self, path: Array, times: Array, tau_s: float) -> Array | None:
         q = point_at_time(path, times, tau_s)
-        return self.project(q) if self.project is not None else q
+        return self.hold(q) if self.hold is not None else q
 
     def within_bounds(self, q0: Array, q: Array, dt_s: float) -> bool:
         """The step ``q0 -> q`` over ``dt_s`` keeps the base speed, turn rate and joint speed

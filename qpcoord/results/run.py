@@ -25,8 +25,8 @@ if TYPE_CHECKING:
 
 RUN_COLUMNS = (
     "scenario", "update", "success", "collisions", "min_clearance_m", "makespan_s",
-    "path_ratio_mean", "path_ratio_max", "jerk_mean", "ee_line_dev_max_m", "cycle_ms_median",
-    "cycle_ms_p95", "solver_failures", "safety_active_frac", "safety_infeasible",
+    "path_ratio_mean", "path_ratio_max", "jerk_mean", "ee_line_dev_max_m", "ee_line_failures",
+    "cycle_ms_median", "cycle_ms_p95", "solver_failures", "safety_active_frac", "safety_infeasible",
     "deadlocks_resolved", "planner_obstacles_dropped", "wall_s", "error",
 )  # fmt: skip
 ROBOT_COLUMNS = (
@@ -57,6 +57,8 @@ class RunResult:
         safety_active, safety_infeasible: per robot, sampling times whose command the safety
             layer changed, and those it found infeasible (``None`` with ``safety: off``).
         safety_ms: (T-1,) the safety layer's compute time per sampling time (empty if off).
+        ee_line_failures: way-pose updates whose end-effector line could not be held within
+            the limits (the way pose kept where it was, on the line).
         arm_joints: per manipulator (by robot name), its arm joints at every sample (T, n).
         planned_configurations: per manipulator, the configuration its plan had for every
             sample (T, 3 + n); the executed one where the robot follows its chord itself.
@@ -80,6 +82,7 @@ class RunResult:
     safety_ms: Array = field(default_factory=lambda: np.zeros(0))
     deadlocks_resolved: Array | None = None
     planner_obstacles_dropped: int = 0
+    ee_line_failures: int = 0
 
     @property
     def steps(self) -> int:
@@ -111,6 +114,7 @@ class RunResult:
             "scenario": self.scenario.name,
             "update": self.update,
             **asdict(self.metrics),
+            "ee_line_failures": self.ee_line_failures,
             "cycle_ms_median": float(np.median(cyc)),
             "cycle_ms_p95": float(np.percentile(cyc, 95)),
             "solver_failures": self.solver_failures,

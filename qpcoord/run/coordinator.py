@@ -72,7 +72,7 @@ def solve(
     recorder = Recorder(agents)
     recorder.record(0.0)
     recorder.snapshot(0.0)
-    failures = 0
+    failures = line_failures = 0
 
     for step in range(1, int(np.ceil(scenario.time.limit / dt - 1e-9)) + 1):
         t = (step - 1) * dt
@@ -86,7 +86,9 @@ def solve(
             agents, snapshot, world, world_3d, m.repulsion, m.d_r, travel, spatial_index
         )
         for i in order:
-            failures += agents[i].update(index.around(i), iterations).failures
+            report = agents[i].update(index.around(i), iterations)
+            failures += report.failures
+            line_failures += report.line_failures
         renew = (step - 1) % m.replan_every == 0 or any(a.needs_plan() for a in agents)
         horizon = Horizon(t, dt, m.plan_knots, renew)
         requests = [a.plan_request(horizon) for a in agents]
@@ -112,5 +114,6 @@ def solve(
     wall_s = time.perf_counter() - wall_start
     resolved = None if deadlocks is None else deadlocks.resolved
     return recorder.result(
-        scenario, update, world, failures, wall_s, safety, resolved, planners.dropped
-    )
+        scenario, update, world, failures, wall_s, safety, resolved, planners.dropped,
+        line_failures,
+    )  # fmt: skip

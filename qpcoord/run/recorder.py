@@ -73,6 +73,7 @@ class Recorder:
         safety: SafetyFilter | None,
         deadlocks_resolved: Array | None = None,
         planner_obstacles_dropped: int = 0,
+        ee_line_failures: int = 0,
     ) -> RunResult:
         m = scenario.method
         times = np.asarray(self.times)
@@ -121,4 +122,5 @@ class Recorder:
             safety_ms=np.zeros(0) if safety is None else np.asarray(safety.stats.filter_ms),
             deadlocks_resolved=deadlocks_resolved,
             planner_obstacles_dropped=planner_obstacles_dropped,
+            ee_line_failures=ee_line_failures,
         )

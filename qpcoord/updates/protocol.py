@@ -10,17 +10,18 @@ if TYPE_CHECKING:
     from qpcoord.chords.chord import Chord
     from qpcoord.chords.forces import ChordParams
     from qpcoord.geometry import Array
-    from qpcoord.robots.manipulator import Manipulator
     from qpcoord.world.obstacles import ObstacleField
     from qpcoord.world.obstacles3d import ObstacleField3D
 
 
 @dataclass(frozen=True)
 class UpdateReport:
-    """What one chord update did: iterations run and solver failures met."""
+    """What one chord update did: iterations run, solver failures met, and way poses whose
+    end-effector line could not be held within the limits (kept where they were)."""
 
     iterations: int
     failures: int = 0
+    line_failures: int = 0
 
 
 class ChordUpdate(Protocol):
@@ -36,8 +37,13 @@ class ChordUpdate(Protocol):
 class LineConstraint(Protocol):
     """The end effector's start-goal line, held as a hard constraint."""
 
-    def project(self, arm: Manipulator, q: Array) -> Array:
-        """The configuration nearest ``q`` whose end effector is on the line."""
+    def hold(self, q: Array) -> Array | None:
+        """A configuration near ``q`` whose end effector is on the line, within the joint
+        limits; ``None`` when there is none within reach."""
+        ...
+
+    def error(self, q: Array) -> float:
+        """Distance of the end effector at ``q`` from the line."""
         ...
 
 

@@ -1,7 +1,8 @@
-"""The manipulator's configuration-space motion: least-time segments, bounds, projection."""
+"""The manipulator's configuration-space motion: least-time segments, bounds, the line held."""
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -9,6 +10,7 @@ from qpcoord.geometry import resample
 from qpcoord.motion.arm import ArmState, ManipulatorDrive, point_at_time, segment_times
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.robots.manipulator import END_EFFECTOR, bullwinkle
+from qpcoord.updates.qp.line_hold import LineHold
 from qpcoord.updates.qp.mink_tasks import EndEffectorLineTask
 
 MODEL = CATALOG["bullwinkle"]
@@ -63,24 +65,29 @@ def test_drive_starts_at_rest_and_ramps_up() -> None:
     assert first.q[0] == pytest.approx(MODEL.a_max_mps2 * 0.1 * 0.1)
 
 
-def test_projected_drive_keeps_the_end_effector_on_its_line() -> None:
+def test_held_drive_keeps_the_end_effector_on_its_line_within_every_bound() -> None:
     arm = bullwinkle()
     start = np.array([-1.0, 0.0, 0.0, *ARM])
     goal = np.array([1.0, 0.0, 0.0, *ARM])
     ee = arm.index(END_EFFECTOR)
     line = EndEffectorLineTask(END_EFFECTOR, arm.positions(start)[ee], arm.positions(goal)[ee])
-    drive = ManipulatorDrive(MODEL, arm.lower, arm.upper, lambda q: line.project(arm, q))
+    mj = mujoco.MjModel.from_xml_path(str(arm.path))
+    hold = LineHold(mj, line, arm.lower, arm.upper, step_max=0.3)
+    drive = ManipulatorDrive(MODEL, arm.lower, arm.upper, hold.hold)
     # A detour whose middle way pose is on the line but whose interpolation is not.
-    middle = np.array([0.0, -0.4, 0.0, *ARM])
-    middle = line.project(arm, middle)
+    middle = hold.hold(np.array([0.0, -0.4, 0.0, *ARM]))
+    assert middle is not None
     path = np.stack([start, middle, goal])
+    dt = 0.1
     state = ArmState(start)
     for _ in range(80):
-        state = drive.step(state, np.vstack([state.q[None], path[1:]]), 0.1)
+        before = state.q
+        state = drive.step(state, np.vstack([state.q[None], path[1:]]), dt)
         if len(path) == 3 and np.linalg.norm(state.q - middle) < 0.05:  # passed
             path = path[[0, 2]]
         p = arm.positions(state.q)[ee]
-        assert np.linalg.norm(line.E @ (p - line.start)) <= 1e-8
+        assert np.linalg.norm(line.E @ (p - line.start)) <= 1e-9
+        assert drive.within_bounds(before, state.q, dt)
     np.testing.assert_allclose(state.q, goal, atol=1e-6)
 
 

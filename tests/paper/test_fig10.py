@@ -46,7 +46,8 @@ def ee_deviation(result: RunResult) -> float:
 
 def test_qp_keeps_the_end_effector_on_its_line_while_the_base_detours() -> None:
     result = run("qp")
-    assert ee_deviation(result) <= 1e-4
+    assert ee_deviation(result) <= 1e-9 + 1e-12  # mink's line hold, to its tolerance
+    assert result.ee_line_failures == 0
     assert base_offset_m(result, ROBOT) >= 0.3
     assert result.metrics.collisions == 0
     assert result.metrics.success

@@ -8,10 +8,12 @@ by the trust region), and -- when the scenario asks -- the end-effector line as 
 Solved with one persistent OSQP instance
 (:class:`PersistentOsqp`: mink builds the QP, OSQP only updates its values), or any solver of
 qpsolvers through ``mink.solve_ik``. Without active pairs, the linear term is ``-sum_i J_i^T ef_i``,
-so the fixed points are the force method's. After each iteration every way pose is projected
-back onto the end-effector line (:meth:`EndEffectorLineTask.project`), which removes the
-second-order drift of the linearised constraint. A QP that fails keeps its way pose and is
-counted (the arm's force step, the planar fallback, is stable only for tiny step gains).
+so the fixed points are the force method's. With a line, every new way pose is then brought
+back onto it by :class:`~qpcoord.updates.qp.line_hold.LineHold` (mink QPs with the line as their
+only constraint, to ``1e-9`` m within the joint limits), which removes the second-order drift of
+the linearised constraint; where that fails the way pose stays where it was, on the line, and is
+counted in ``line_failures``. A QP that fails keeps its way pose and is counted in ``failures``
+(the arm's force step, the planar fallback, is stable only for tiny step gains).
 """
 
 from __future__ import annotations
@@ -22,9 +24,6 @@ from typing import Any
 import mink
 import mujoco
 import numpy as np
-import osqp
-import qpsolvers
-import scipy.sparse as sp
 from qpsolvers.warnings import SparseConversionWarning
 
 from qpcoord.chords.arm_forces import ArmChordParams, control_point_paths
@@ -33,60 +32,14 @@ from qpcoord.geometry import Array
 from qpcoord.robots.manipulator import END_EFFECTOR, Manipulator
 from qpcoord.robots.model import BASE_DOF
 from qpcoord.updates.protocol import UpdateReport
+from qpcoord.updates.qp.line_hold import LineHold
+from qpcoord.updates.qp.mink_osqp import PersistentOsqp
 from qpcoord.updates.qp.mink_tasks import EndEffectorLineTask, RepulsionTask
 from qpcoord.world.obstacles3d import ObstacleField3D
 
 #: OSQP on the arm QPs: ill-conditioned (end-effector weights of hundreds) and small, so a
 #: moderate tolerance with room to iterate; tighter ones make its infeasibility test misfire.
 ARM_OSQP_SETTINGS: dict[str, Any] = {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 20000}
-
-
-def _csc_full(matrix: Array, pattern: Array) -> sp.csc_matrix:
-    """``matrix`` as CSC keeping every entry of ``pattern``, zeros included."""
-    cols, rows = np.nonzero(pattern.T)
-    return sp.csc_matrix((matrix[rows, cols], (rows, cols)), shape=matrix.shape)
-
-
-class PersistentOsqp:
-    """mink's IK problems solved by one OSQP instance, set up once and then updated.
-
-    mink builds ``min ½ dqᵀ H dq + cᵀ dq`` s.t. ``G dq <= h``, ``A dq = b`` with the same shapes
-    every time for one robot and task set; OSQP gets ``l <= [G; A] dq <= u`` with a dense
-    pattern, so a new QP only replaces values (no setup, no factorisation of a new pattern).
-    """
-
-    def __init__(self) -> None:
-        self._solver: osqp.OSQP | None = None
-        self._shape: tuple[int, int] | None = None
-
-    def solve(self, problem: qpsolvers.Problem) -> Array | None:
-        H = np.asarray(problem.P, dtype=float)
-        n = H.shape[0]
-        blocks = [
-            np.asarray(m, float).reshape(-1, n) for m in (problem.G, problem.A) if m is not None
-        ]
-        C = np.vstack(blocks) if blocks else np.zeros((0, n))
-        h = np.asarray(problem.h, float).ravel() if problem.G is not None else np.zeros(0)
-        b = np.asarray(problem.b, float).ravel() if problem.A is not None else np.zeros(0)
-        lower = np.concatenate([np.full(h.shape, -np.inf), b])
-        upper = np.concatenate([h, b])
-        q = np.asarray(problem.q, float).ravel()
-        upper_tri = np.triu(np.ones((n, n), bool))
-        if self._solver is None or self._shape != C.shape:
-            self._solver = osqp.OSQP()
-            self._solver.setup(
-                P=_csc_full(H, upper_tri), q=q, A=_csc_full(C, np.ones(C.shape, bool)),
-                l=lower, u=upper, verbose=False, polishing=False, **ARM_OSQP_SETTINGS,
-            )  # fmt: skip
-            self._shape = C.shape
-        else:
-            cols, rows = np.nonzero(upper_tri.T)
-            self._solver.update(q=q, l=lower, u=upper, Px=H[rows, cols], Ax=C.T.ravel())
-            self._solver.warm_start(x=np.zeros(n))
-        result = self._solver.solve(raise_error=False)
-        if result.info.status_val != osqp.SolverStatus.OSQP_SOLVED:
-            return None
-        return np.asarray(result.x)
 
 
 class ArmQpUpdate:
@@ -109,7 +62,7 @@ class ArmQpUpdate:
         self.configuration = mink.Configuration(self.mj)
         self.mu = mu
         # "osqp": one persistent OSQP; "qpsolvers:<name>": mink.solve_ik through qpsolvers.
-        self.persistent = PersistentOsqp() if solver == "osqp" else None
+        self.persistent = PersistentOsqp(ARM_OSQP_SETTINGS) if solver == "osqp" else None
         self.solver = solver.removeprefix("qpsolvers:")
         names = [self.mj.joint(i).name for i in range(self.mj.njnt)]
         self.limits = [
@@ -122,7 +75,14 @@ class ArmQpUpdate:
             for n in self.cp_names
         ]
         self.repulsion: RepulsionTask | None = None
-        self.line = EndEffectorLineTask(END_EFFECTOR, *ee_line) if ee_line is not None else None
+        self.line_task = (
+            EndEffectorLineTask(END_EFFECTOR, *ee_line) if ee_line is not None else None
+        )
+        self.line = (
+            LineHold(self.mj, self.line_task, arm.lower, arm.upper, step_max=trust_region, mu=mu)
+            if self.line_task is not None
+            else None
+        )
         # Parts application: the base coordinates are the executed base pose, not variables.
         self.freeze = mink.DofFreezingTask(self.mj, list(range(BASE_DOF))) if frozen_base else None
 
@@ -150,7 +110,7 @@ class ArmQpUpdate:
             self.repulsion.set_pairs([self.cp_names[c] for c in i], n[i, k], d[i, k], ranges[k])
             if i.size:
                 tasks.append(self.repulsion)
-        constraints = [c for c in (self.line, self.freeze) if c is not None] or None
+        constraints = [c for c in (self.line_task, self.freeze) if c is not None] or None
         if self.persistent is not None:
             problem = mink.build_ik(
                 self.configuration, tasks, dt=1.0, damping=self.mu, limits=self.limits,
@@ -175,7 +135,7 @@ class ArmQpUpdate:
     def update(
         self, chord: Chord, field: ObstacleField3D, params: ArmChordParams, iterations: int
     ) -> UpdateReport:
-        failures = 0
+        failures = line_failures = 0
         for _ in range(iterations):
             paths = control_point_paths(self.arm, chord.poses)
             prev, here, nxt = paths[:-2], paths[1:-1], paths[2:]
@@ -192,9 +152,17 @@ class ArmQpUpdate:
                     # Keep the way pose: the arm's force step is stable only for a step gain
                     # far below 1/k_c,ee, which a QP scenario has no reason to set.
                     failures += 1
-            chord.poses[1:-1] += steps
-            chord.poses[1:-1] = np.clip(chord.poses[1:-1], self.arm.lower, self.arm.upper)
-            if self.line is not None:
-                for j in np.nonzero(moving)[0]:
-                    chord.poses[1 + j] = self.line.project(self.arm, chord.poses[1 + j])
-        return UpdateReport(iterations=iterations, failures=failures)
+            for j in np.nonzero(moving)[0]:
+                q = chord.poses[1 + j] + steps[j]
+                if self.line is not None:
+                    held = self.line.hold(q)
+                    if held is None:
+                        # The line is out of reach within the limits from here: keep the way
+                        # pose, which is on it, and count it.
+                        line_failures += 1
+                        continue
+                    q = held
+                else:
+                    q = np.clip(q, self.arm.lower, self.arm.upper)  # OSQP's rounding only
+                chord.poses[1 + j] = q
+        return UpdateReport(iterations=iterations, failures=failures, line_failures=line_failures)

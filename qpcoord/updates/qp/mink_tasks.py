@@ -12,6 +12,10 @@ Both are linear in the step ``delta`` and use world-frame control-point Jacobian
   constraint, ``E (p_ee + J_ee delta - a) = 0``: the end effector stays on its line exactly
   (to first order per step), where the force method only approximates it with a large
   ``k_c,ee``.
+
+The constraint is the line linearised at the step's start, so a step ``dq`` leaves the end
+effector ``O(|dq|^2)`` off it; :class:`LineHold` iterates mink QPs with the line as their only
+constraint until it holds to ``1e-9`` m within the joint limits and the step bound.
 """
 
 from __future__ import annotations
@@ -21,7 +25,6 @@ import mujoco
 import numpy as np
 
 from qpcoord.geometry import Array
-from qpcoord.robots.manipulator import Manipulator
 
 
 def site_jacobian(configuration: mink.Configuration, site: str) -> Array:
@@ -82,20 +85,3 @@ class EndEffectorLineTask(mink.Task):
 
     def compute_jacobian(self, configuration: mink.Configuration) -> Array:
         return np.asarray(self.E @ site_jacobian(configuration, self.site))
-
-    def project(self, arm: Manipulator, q: Array, tol_m: float = 1e-9, max_steps: int = 8) -> Array:
-        """``q`` moved onto the line: Gauss-Newton, ``q <- q - A^+ e`` with ``A = E J_ee``.
-
-        The QP's constraint is the line linearised at each step, so a step of size ``|dq|``
-        leaves the end effector ``O(|dq|^2)`` off it; this restores it to ``tol_m`` with the
-        smallest joint motion.
-        """
-        ee = arm.index(self.site)
-        q = np.asarray(q, dtype=float).copy()
-        for _ in range(max_steps):
-            error = self.E @ (arm.positions(q)[ee] - self.start)
-            if float(np.linalg.norm(error)) <= tol_m:
-                break
-            A = self.E @ arm.jacobians(q)[ee]
-            q -= np.linalg.pinv(A) @ error
-        return q
