@@ -20,7 +20,7 @@ from qpcoord.geometry import Array, first_point_beyond
 from qpcoord.motion.base import BaseState
 from qpcoord.motion.plan import Plan
 from qpcoord.motion.tracked import TrackedBase
-from qpcoord.planning.problem import Obstacles, PlannerSettings, polygon_samples, reference_path
+from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
 from qpcoord.robots.model import RobotModel
 from qpcoord.world.static import StaticWorld
 
@@ -155,6 +155,7 @@ def _plan_group(
     obstacles = Obstacles(
         np.concatenate([static.paths, *[f[None] for f, _ in futures]]),
         np.concatenate([static.radii_m, [radius for _, radius in futures]]),
+        static.edges,
     )
     refs = np.stack(
         [
@@ -205,15 +206,13 @@ def _future(robot: PlanningRobot, planned: set[int], times: Array) -> Array | No
 
 
 def static_planning_obstacles(world: StaticWorld, settings: PlannerSettings) -> Obstacles:
-    """Static discs, and samples of polygon boundaries, as obstacle slots that stand still."""
-    knots, spacing = settings.knots, settings.polygon_spacing_m
-    centres: list[Array] = list(world.circle_centres)
-    radii: list[float] = [float(r) for r in world.circle_radii_m]
-    for polygon in world.polygons:
-        for point in polygon_samples(polygon, spacing):
-            centres.append(point)
-            radii.append(spacing / 2.0)
-    if not centres:
-        return Obstacles.empty(knots)
-    paths = np.repeat(np.array(centres)[:, None, :], knots + 1, axis=1)
-    return Obstacles(paths, np.array(radii))
+    """Static discs as obstacle slots that stand still, and every polygon's edges."""
+    knots = settings.knots
+    centres = np.asarray(world.circle_centres, dtype=float).reshape(-1, 2)
+    paths = np.repeat(centres[:, None, :], knots + 1, axis=1)
+    edges = [np.stack([v, np.roll(v, -1, axis=0)], axis=1) for v in world.polygons]
+    return Obstacles(
+        paths,
+        np.asarray(world.circle_radii_m, dtype=float),
+        np.concatenate(edges) if edges else np.zeros((0, 2, 2)),
+    )

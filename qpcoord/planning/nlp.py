@@ -13,16 +13,26 @@ For every robot ``i`` and knot ``k``:
   :math:`|v_k - v_{k-1}| \le a_{max} h`, :math:`|\omega_k - \omega_{k-1}| \le \alpha_{max} h`
   (from the present controls), and for skid-steer :math:`|v \pm \omega B/2| \le v_w`;
 * the world's walls as bounds on :math:`(x, y)`;
-* clearance :math:`|p_{ik} - o_{jk}|^2 \ge (r_i + r_j + m)^2` to every obstacle slot ``j``: the
+* clearance :math:`|p_{ik} - o_{jk}|^2 \ge (r_i + r_j + m)^2` to every disc slot ``j``: the
   time-indexed trajectories of higher levels (their plans, or what a chord-following robot is
-  predicted to do), static discs, and samples of static polygons' boundaries (spacing ``s``,
-  radius ``s/2``, which covers the edges), and the same constraint between the level's robots;
+  predicted to do) and static discs, and the same constraint between the level's robots;
   the margin ``m`` covers the motion between knots;
+* clearance :math:`|p_{ik} - c_e(p_{ik})|^2 \ge (r_i + m)^2` to every edge slot ``e``, a
+  static polygon's edge ``a_e b_e`` with :math:`c_e(p) = a_e + \mathrm{clamp}_{[0,1]}
+  ((p - a_e)\cdot(b_e - a_e) / |b_e - a_e|^2)(b_e - a_e)` its closest point (a function of ``p``
+  with a continuous gradient). Knots are at most :math:`v_{max} h < 2 (r_i + m)` apart, so a
+  plan whose knots all keep off the edges cannot step through one into the polygon;
 * cost :math:`\sum_k w_{ref} |p_{ik} - c_{ik}|^2 + w_{\Delta v} \Delta v_k^2 +
   w_{\Delta\omega} \Delta\omega_k^2 + w_{goal} |p_{iN} - c_{iN}|^2 +
   w_\theta (1 - \cos(\theta_{iN} - \theta_{goal}))`, where :math:`c_{ik}` is the robot's elastic
   chord traversed at a nominal speed (its reference path) and the heading term is on when the
   goal is within the horizon.
+
+Only obstacles within reach of the horizon take slots
+(:meth:`~qpcoord.planning.problem.Obstacles.reachable`: what the robots' top speeds can bring
+them to); a planner with too few slots for them is rebuilt with twice as many, up to
+``max_obstacle_slots`` and ``max_edge_slots``, beyond which the farthest are left out and
+counted in ``planner_obstacles_dropped``.
 
 Each solver is built once per shape (models of the level, ``N``, obstacle slots), with
 ``expand=True`` and parameters for everything that changes; a replan starts from the previous
@@ -45,11 +55,9 @@ import numpy as np
 
 from qpcoord.geometry import Array
 from qpcoord.motion.plan import Plan
-from qpcoord.planning.problem import Obstacles, PlannerSettings
+from qpcoord.planning.problem import Obstacles, PlannerSettings, bucket
 from qpcoord.robots.model import Drive, RobotModel
 
-#: How far a plan may stray from its reference (m), for counting obstacles within reach.
-REACH_M = 1.0
 #: Iterations a warm-started replan gets before it is retried from a cold start.
 WARM_MAX_ITER = 30
 
@@ -84,7 +92,7 @@ class SolveStats:
     status: str
     iterations: int
     wall_ms: float
-    #: Obstacles within reach of a reference left out for want of slots.
+    #: Obstacles within reach of the horizon left out for want of slots.
     dropped: int = 0
 
 
@@ -99,10 +107,15 @@ class LevelPlanner:
     #: Clearance to obstacle slots as a penalty (one slack per robot and slot) instead of a
     #: constraint: for a base planned alone among others' plans, which may leave it no room.
     soft_obstacles: bool = False
+    #: Disc and edge slots (grown by :meth:`solve` when more obstacles are within reach).
+    slots: int = 0
+    edge_slots: int = 0
     _previous: Array | None = field(default=None, init=False)
     _previous_t0: float = field(default=0.0, init=False)
 
     def __post_init__(self) -> None:
+        self.slots = self.slots or self.settings.obstacle_slots
+        self.edge_slots = self.edge_slots or self.settings.edge_slots
         self._build()
 
     @property
@@ -110,7 +123,8 @@ class LevelPlanner:
         return len(self.models)
 
     def _build(self) -> None:
-        N, K, R, h = self.settings.knots, self.settings.obstacle_slots, self.robots, self.step_s
+        N, K, R, h = self.settings.knots, self.slots, self.robots, self.step_s
+        E = self.edge_slots
         s = self.settings
         xs = ca.SX.sym("x", 3)
         us = ca.SX.sym("u", 2)
@@ -131,7 +145,8 @@ class LevelPlanner:
         heading = ca.SX.sym("heading", 2, R)  # goal heading, weight switch
         obs = [ca.SX.sym(f"obs{k}", 2, N + 1) for k in range(K)]
         obs_r = ca.SX.sym("obs_r", K)
-        slack = [ca.SX.sym(f"S{i}", K) for i in range(R)] if self.soft_obstacles else []
+        edges = [ca.SX.sym(f"edge{e}", 4) for e in range(E)]  # a_x, a_y, b_x, b_y
+        slack = [ca.SX.sym(f"S{i}", K + E) for i in range(R)] if self.soft_obstacles else []
 
         cost: Any = 0
         g: list[Any] = []
@@ -175,6 +190,14 @@ class LevelPlanner:
                     if self.soft_obstacles:
                         gap = gap + slack[i][j]
                     add(gap, 0.0, ca.inf, ("obs", i, j), k)
+                for e in range(E):
+                    a, ab = edges[e][:2], edges[e][2:] - edges[e][:2]
+                    t = ca.fmin(ca.fmax(ca.dot(p - a, ab) / (ca.dot(ab, ab) + 1e-12), 0.0), 1.0)
+                    d = p - (a + t * ab)
+                    gap = ca.dot(d, d) - (r + s.margin_m) ** 2
+                    if self.soft_obstacles:
+                        gap = gap + slack[i][K + e]
+                    add(gap, 0.0, ca.inf, ("edge", i, e), k)
             if self.soft_obstacles:
                 cost += s.w_slack * (ca.sum1(slack[i]) + ca.sumsqr(slack[i]))
             pos = X[i][:2, :]
@@ -195,11 +218,11 @@ class LevelPlanner:
 
         w = ca.vertcat(*[ca.vertcat(ca.vec(X[i]), ca.vec(U[i])) for i in range(R)], *slack)
         for _ in slack:
-            lbw += [0.0] * K
-            ubw += [ca.inf] * K
+            lbw += [0.0] * (K + E)
+            ubw += [ca.inf] * (K + E)
         p = ca.vertcat(
             ca.vec(x0), ca.vec(u0), *[ca.vec(r_) for r_ in ref], ca.vec(heading),
-            *[ca.vec(o) for o in obs], obs_r,
+            *[ca.vec(o) for o in obs], obs_r, *edges,
         )  # fmt: skip
         problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": p}
         self._cold = ca.nlpsol("level", "ipopt", problem, ipopt_options(s, warm=False))
@@ -217,11 +240,22 @@ class LevelPlanner:
                 + [(k, p) for k in range(N) for p in range(2)]
             )
         ]
-        x_keys += [(("S", i), -1, j) for i in range(len(slack)) for j in range(K)]
+        x_keys += [(("S", i), -1, j) for i in range(len(slack)) for j in range(K + E)]
         self._keys = {"g": g_keys, "x": x_keys}
-        self._n_slack = len(slack) * K
+        self._n_slack = len(slack) * (K + E)
         self._shift_maps: dict[tuple[str, int], Array] = {}
         self._duals: tuple[Array, Array] | None = None
+
+    def _fit(self, discs: int, edges: int) -> None:
+        """Rebuild with more slots if ``discs`` or ``edges`` do not fit (never fewer: the warm
+        start of a planner is worth more than a smaller NLP)."""
+        s = self.settings
+        slots = max(self.slots, bucket(discs, s.obstacle_slots, s.max_obstacle_slots))
+        edge_slots = max(self.edge_slots, bucket(edges, s.edge_slots, s.max_edge_slots))
+        if (slots, edge_slots) != (self.slots, self.edge_slots):
+            self.slots, self.edge_slots = slots, edge_slots
+            self._previous = self._duals = None
+            self._build()
 
     def _shift_map(self, which: str, shift: int) -> Array:
         """Index of the row ``shift`` knots later in the same group (its last row if none)."""
@@ -299,15 +333,21 @@ class LevelPlanner:
         ``heading_on`` (R,) the goal heading and whether it is within the horizon. Returns
         ``None`` plans when IPOPT fails or times out.
         """
-        # Within reach: an obstacle the plan could meet if it strays REACH_M from its reference.
-        reach = max(m.radius_m for m in self.models) + self.settings.margin_m + REACH_M
-        slots, dropped = obstacles.nearest(refs, self.settings.obstacle_slots, reach)
+        s = self.settings
+        travel = np.array([m.v_max_mps for m in self.models]) * self.step_s * s.knots
+        extra = np.array([m.radius_m for m in self.models]) + s.margin_m
+        near, dropped = obstacles.within_reach(
+            states[:, :2], travel, extra, s.max_obstacle_slots, s.max_edge_slots
+        )
+        self._fit(near.radii_m.shape[0], near.edges.shape[0])
+        slots = near.padded(self.slots, self.edge_slots)
         heading = np.stack([goal_headings, heading_on.astype(float)])
         p = np.concatenate(
             [
                 states.T.ravel(order="F"), controls.T.ravel(order="F"),
                 *[r.T.ravel(order="F") for r in refs], heading.ravel(order="F"),
                 *[o.T.ravel(order="F") for o in slots.paths], slots.radii_m,
+            slots.edges.reshape(-1),
             ]
         )  # fmt: skip
         guess, duals = self._initial_guess(t0_s, states, refs)

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from qpcoord.geometry import Array, points_at_arc_lengths, resample
+from qpcoord.geometry import Array, closest_on_segments, points_at_arc_lengths
 
 #: A far-away position for unused obstacle slots (m).
 FAR_M = 1e3
@@ -18,8 +18,12 @@ class PlannerSettings:
 
     knots: int = 40
     margin_m: float = 0.05
+    #: Disc and edge slots of a planner to start with; doubled when more are within reach,
+    #: up to the maxima (beyond them the farthest are left out and counted).
     obstacle_slots: int = 8
-    polygon_spacing_m: float = 0.2
+    edge_slots: int = 4
+    max_obstacle_slots: int = 64
+    max_edge_slots: int = 64
     nominal_speed_fraction: float = 0.8
     w_ref: float = 1.0
     w_goal: float = 10.0
@@ -39,40 +43,72 @@ def reference_path(path: Array, speed_mps: float, step_s: float, knots: int) -> 
     return points_at_arc_lengths(path, s)
 
 
-def polygon_samples(vertices: Array, spacing_m: float) -> Array:
-    """Points along a polygon's boundary, at most ``spacing_m`` apart: (P, 2)."""
-    closed = np.vstack([vertices, vertices[:1]])
-    length = float(np.sum(np.linalg.norm(np.diff(closed, axis=0), axis=1)))
-    n = max(int(np.ceil(length / spacing_m)) + 1, 4)
-    return resample(closed, n)[:-1]
+def bucket(count: int, smallest: int, largest: int) -> int:
+    """Slots for ``count`` obstacles: ``smallest`` doubled until it holds them, at most
+    ``largest`` (so a planner is rebuilt for a few sizes only)."""
+    slots = smallest
+    while slots < count and slots < largest:
+        slots *= 2
+    return min(slots, largest)
 
 
 @dataclass(frozen=True)
 class Obstacles:
-    """Obstacle slots for one solve: trajectories (K, N+1, 2) and radii (K,)."""
+    """Obstacles of one solve: discs on trajectories (K, N+1, 2) with radii (K,), and static
+    segments (E, 2, 2), the edges of the world's polygons."""
 
     paths: Array
     radii_m: Array
+    edges: Array = field(default_factory=lambda: np.zeros((0, 2, 2)))
 
     @classmethod
     def empty(cls, knots: int) -> Obstacles:
         return cls(np.zeros((0, knots + 1, 2)), np.zeros(0))
 
-    def nearest(self, refs: Array, slots: int, reach_m: float = np.inf) -> tuple[Obstacles, int]:
-        """The ``slots`` obstacles that come closest to the references (R, N+1, 2), padded, and
-        how many of those left out come within ``reach_m`` of a reference (beyond their radius):
-        obstacles the plan could have had to avoid, dropped."""
-        knots = refs.shape[1] - 1
-        dropped = 0
-        if self.radii_m.shape[0] > slots:
-            gap = np.linalg.norm(self.paths[:, None] - refs[None], axis=-1).min(axis=(1, 2))
-            order = np.argsort(gap - self.radii_m)
-            keep, rest = order[:slots], order[slots:]
-            dropped = int(np.count_nonzero(gap[rest] - self.radii_m[rest] < reach_m))
-            paths, radii = self.paths[keep], self.radii_m[keep]
-        else:
-            paths, radii = self.paths, self.radii_m
-        pad = slots - radii.shape[0]
-        far = np.full((pad, knots + 1, 2), FAR_M) + np.arange(pad)[:, None, None] * 10.0
-        kept = Obstacles(np.concatenate([paths, far]), np.concatenate([radii, np.zeros(pad)]))
+    def reachable(self, starts: Array, travel_m: Array, extra_m: Array) -> tuple[Array, Array]:
+        r"""How far inside reach every disc and every edge comes: (K,) and (E,), positive when
+        within reach.
+
+        Robot ``i`` starts at ``starts[i]`` and moves at most ``travel_m[i] * n / N`` by knot
+        ``n`` (its top speed times the time elapsed); it can meet disc ``k`` only if
+        :math:`|o_{kn} - x_i| - r_k - e_i \le \text{travel}_i\, n / N` at some knot, and an
+        edge only if its distance from :math:`x_i` less ``e_i`` (radius plus margin) is at most
+        ``travel_i``. Anything else cannot bind within the horizon.
+        """
+        knots = self.paths.shape[1] - 1
+        fraction = np.arange(knots + 1) / max(knots, 1)
+        gap = np.linalg.norm(self.paths[:, None] - starts[None, :, None], axis=-1)  # (K, R, N+1)
+        disc = travel_m[None, :, None] * fraction - (gap - self.radii_m[:, None, None]
+                                                    - extra_m[None, :, None])  # fmt: skip
+        closest = closest_on_segments(starts, self.edges[:, 0], self.edges[:, 1])  # (R, E, 2)
+        edge_gap = np.linalg.norm(starts[:, None] - closest, axis=-1).T  # (E, R)
+        edge = travel_m[None] - (edge_gap - extra_m[None])
+        return disc.max(axis=(1, 2), initial=-np.inf), edge.max(axis=1, initial=-np.inf)
+
+    def within_reach(
+        self, starts: Array, travel_m: Array, extra_m: Array, max_slots: int, max_edges: int
+    ) -> tuple[Obstacles, int]:
+        """The discs and edges within reach (see :meth:`reachable`), the deepest first, at most
+        ``max_slots`` and ``max_edges``; and how many within reach did not fit."""
+        disc, edge = self.reachable(starts, travel_m, extra_m)
+        discs = np.argsort(-disc, kind="stable")[: int(np.count_nonzero(disc >= 0))]
+        edges = np.argsort(-edge, kind="stable")[: int(np.count_nonzero(edge >= 0))]
+        dropped = max(discs.size - max_slots, 0) + max(edges.size - max_edges, 0)
+        discs, edges = np.sort(discs[:max_slots]), np.sort(edges[:max_edges])
+        kept = Obstacles(self.paths[discs], self.radii_m[discs], self.edges[edges])
         return kept, dropped
+
+    def padded(self, slots: int, edge_slots: int) -> Obstacles:
+        """These obstacles in ``slots`` disc and ``edge_slots`` edge slots, the unused ones far
+        away (every padding disc and edge apart from the others)."""
+        knots = self.paths.shape[1] - 1
+        pad = slots - self.radii_m.shape[0]
+        far = np.full((pad, knots + 1, 2), FAR_M) + np.arange(pad)[:, None, None] * 10.0
+        pad_e = edge_slots - self.edges.shape[0]
+        far_e = -np.full((pad_e, 2, 2), FAR_M) - np.arange(pad_e)[:, None, None] * 10.0
+        far_e[:, 1, 0] -= 1.0
+        return Obstacles(
+            np.concatenate([self.paths, far]),
+            np.concatenate([self.radii_m, np.zeros(pad)]),
+            np.concatenate([self.edges, far_e]),
+        )

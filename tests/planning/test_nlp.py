@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from qpcoord import RunResult, load_scenario, solve
+from qpcoord.geometry import polygon_distance
 from qpcoord.motion.tracking import UnicycleTracker, closed_loop_response, tracking_error
 from qpcoord.planning.nlp import LevelPlanner
 from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
@@ -194,13 +195,69 @@ def test_every_base_type_is_a_python_control_plant() -> None:
     np.testing.assert_allclose(x, unicycle_exact(np.zeros(3), 0.5, 0.25, 2.0), atol=1e-4)
 
 
-def test_obstacles_left_out_within_reach_are_counted() -> None:
-    """Eight slots, ten obstacles: the two left out count when near a reference, not when far."""
-    refs = np.zeros((1, N + 1, 2))
-    near = np.array([[0.5 + 0.1 * k, 0.0] for k in range(10)])
-    far = np.vstack([near[:8], [[50.0, 0.0], [60.0, 0.0]]])
-    for centres, expected in ((near, 2), (far, 0)):
-        paths = np.repeat(centres[:, None, :], N + 1, axis=1)
-        kept, dropped = Obstacles(paths, np.full(10, 0.2)).nearest(refs, 8, reach_m=1.5)
-        assert dropped == expected and kept.radii_m.shape == (8,)
-        np.testing.assert_array_equal(np.sort(kept.paths[:, 0, 0]), np.sort(centres[:8, 0]))
+def test_only_obstacles_the_horizon_can_reach_take_slots_and_the_rest_is_counted() -> None:
+    """A base at the origin that can travel 3 m in the horizon: a disc 2.5 m away is within
+    reach, one 4 m away only if it comes towards the base; beyond the maximum the farthest
+    within reach (the shallowest inside it) are left out and counted."""
+    start, travel, extra = np.zeros((1, 2)), np.array([3.0]), np.array([0.35])
+    still = np.repeat(np.array([[2.5, 0.0], [4.0, 0.0]])[:, None], N + 1, axis=1)
+    coming = np.linspace([4.0, 1.0], [2.0, 1.0], N + 1)[None]
+    obstacles = Obstacles(np.concatenate([still, coming]), np.full(3, 0.2))
+    disc, _ = obstacles.reachable(start, travel, extra)
+    # 2.5 - 0.2 - 0.35 = 1.95 <= 3; 4 - 0.55 = 3.45 > 3; the coming one ends 2.24 - 0.55 away.
+    np.testing.assert_allclose(disc[:2], [3.0 - 1.95, 3.0 - 3.45])
+    assert disc[2] > 0
+    kept, dropped = obstacles.within_reach(start, travel, extra, max_slots=8, max_edges=8)
+    assert kept.radii_m.shape == (2,) and dropped == 0
+    kept, dropped = obstacles.within_reach(start, travel, extra, max_slots=1, max_edges=8)
+    # The deepest within reach stays: the coming disc (3 - 1.69 = 1.31 against 1.05).
+    assert dropped == 1 and kept.paths[0, -1, 0] == 2.0
+    # An edge: reachable by its distance, not by its endpoints'.
+    wall = Obstacles(np.zeros((0, N + 1, 2)), np.zeros(0), np.array([[[2.0, -5.0], [2.0, 5.0]]]))
+    _, edge = wall.reachable(start, travel, extra)
+    np.testing.assert_allclose(edge, [3.0 - (2.0 - 0.35)])
+
+
+def test_a_planner_grows_its_slots_to_every_obstacle_within_reach() -> None:
+    """Twelve posts lining a lane the base drives along, a thirteenth in the lane: the planner
+    starts with 8 slots and is rebuilt with 16, so its plan keeps clear of all of them."""
+    m = CATALOG["scout2"]
+    planner = LevelPlanner((m,), H, BOUNDS, PlannerSettings(knots=N, obstacle_slots=8))
+    xs = np.arange(0.5, 3.5, 0.5)
+    centres = np.vstack(
+        [np.column_stack([xs, np.full(6, 0.7)]), np.column_stack([xs, np.full(6, -0.7)]),
+         [[1.5, 0.1]]]
+    )  # fmt: skip
+    posts = Obstacles(np.repeat(centres[:, None], N + 1, axis=1), np.full(13, 0.08))
+    start = np.array([[0.0, 0.0, 0.0]])
+    ref = reference_path(np.array([[0.0, 0.0], [3.0, 0.0]]), 0.8 * m.v_max_mps, H, N)[None]
+    plans, stats = planner.solve(0.0, start, np.zeros((1, 2)), ref, np.zeros(1), np.zeros(1), posts)
+    assert planner.slots == 16 and stats.dropped == 0
+    assert plans is not None, stats
+    knots = plans[0].states[:, :2]
+    gaps = np.linalg.norm(knots[:, None] - centres[None], axis=-1) - 0.08 - m.radius_m
+    assert gaps[1:].min() >= planner.settings.margin_m - 1e-5
+    assert gaps[1:].min() < planner.settings.margin_m + 0.05  # some post bound the plan
+
+
+def test_a_polygon_is_kept_clear_as_a_polygon() -> None:
+    """A long wall across half the way: the plan keeps ``r + margin`` from its edges at every
+    knot (no sampled discs with gaps between them) and goes around its end."""
+    m = CATALOG["scout2"]
+    planner = LevelPlanner((m,), H, BOUNDS, PlannerSettings(knots=N))
+    wall = np.array([[1.0, -3.0], [1.2, -3.0], [1.2, 0.4], [1.0, 0.4]])
+    edges = np.stack([wall, np.roll(wall, -1, axis=0)], axis=1)
+    obstacles = Obstacles(np.zeros((0, N + 1, 2)), np.zeros(0), edges)
+    start = np.array([[0.0, 0.0, 0.0]])
+    # The guided reference bends around the wall's end, as guidance makes it, but too tightly.
+    path = np.array([[0.0, 0.0], [1.1, 0.5], [2.2, 0.0]])
+    ref = reference_path(path, 0.8 * m.v_max_mps, H, N)[None]
+    plans, stats = planner.solve(
+        0.0, start, np.zeros((1, 2)), ref, np.zeros(1), np.zeros(1), obstacles
+    )
+    assert plans is not None, stats
+    knots = plans[0].states[:, :2]
+    assert polygon_distance(ref[0], wall)[0].min() < m.radius_m  # the reference clips it
+    d, _ = polygon_distance(knots, wall)
+    assert d.min() >= m.radius_m + planner.settings.margin_m - 1e-5
+    assert knots[:, 1].max() > 0.4 + m.radius_m  # around the wall's end
