@@ -1,38 +1,41 @@
-"""The README's numbers are the result files' numbers: its reference table is results/runs.csv,
-and every benchmark figure it quotes stands in that benchmark's output under results/bench/."""
+"""The README's numbers are the result files' numbers: its result blocks are rendered from
+results/ by scripts/readme.py, and every benchmark figure it quotes stands in that benchmark's
+output under results/bench/."""
 
 from __future__ import annotations
 
-import csv
+import importlib.util
 import re
+from pathlib import Path
+from types import ModuleType
 
 from tests.conftest import ROOT
 
 README = (ROOT / "README.md").read_text()
 
 
-def table_after(heading: str) -> list[dict[str, str]]:
-    """The first Markdown table after ``heading``, as rows keyed by its header."""
-    lines = README.split(heading, 1)[1].splitlines()
-    start = next(k for k, line in enumerate(lines) if line.startswith("|"))
-    block = []
-    for line in lines[start:]:
-        if not line.startswith("|"):
-            break
-        block.append([c.strip() for c in line.strip().strip("|").split("|")])
-    return [dict(zip(block[0], row, strict=True)) for row in block[2:]]
+def readme_script() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("readme_script", ROOT / "scripts" / "readme.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
-def test_the_reference_table_is_results_runs_csv() -> None:
-    with (ROOT / "results" / "runs.csv").open() as f:
-        runs = {(r["scenario"], r["update"]): r for r in csv.DictReader(f)}
-    table = table_after("## Reference results")
-    assert len(table) == len(runs)
-    for row in table:
-        stored = runs[(row["scenario"], row["update"])]
-        for column, cell in row.items():
-            expected = {"True": "yes", "False": "no"}.get(stored[column], stored[column])
-            assert cell == expected, (row["scenario"], row["update"], column)
+def test_the_result_blocks_are_rendered_from_the_reference_tables() -> None:
+    """The reference table, the paper's claims and the safety layer's activity are what
+    ``python scripts/readme.py`` renders from results/ today (it refuses claims that fail)."""
+    script = readme_script()
+    assert script.render(README, script.Results(ROOT / "results")) == README
+
+
+def test_a_stale_block_is_found(tmp_path: Path) -> None:
+    script = readme_script()
+    stale = README.replace("| fig6-priority | force | yes |", "| fig6-priority | force | no |")
+    (tmp_path / "README.md").write_text(stale)
+    args = ["--check", "--readme", str(tmp_path / "README.md")]
+    assert script.main(args) == 1
+    assert script.main(args[1:]) == 0 and script.main(args) == 0  # rewritten, then current
 
 
 def test_quoted_benchmark_figures_stand_in_their_outputs() -> None:

@@ -14,8 +14,8 @@ from tests.conftest import ROOT
 @pytest.mark.parametrize(
     "command",
     [
-        ["ruff", "check", "qpcoord", "tests", "benchmarks"],
-        ["ruff", "format", "--check", "qpcoord", "tests", "benchmarks"],
+        ["ruff", "check", "qpcoord", "tests", "benchmarks", "scripts"],
+        ["ruff", "format", "--check", "qpcoord", "tests", "benchmarks", "scripts"],
         [sys.executable, "-m", "mypy"],
     ],
     ids=["ruff-check", "ruff-format", "mypy"],

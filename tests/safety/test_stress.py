@@ -1,10 +1,9 @@
 """Stress: generated scenes with deliberately aggressive settings never see a contact.
 
-Present-pose repulsion and one chord update per sampling time make the chords alone collide
-(checked: with ``safety: off`` the same scenes have contacts). Contacts are counted by the
-metrics code from the executed trajectories, in continuous time. 200 scenes (the four families,
-4-16 mixed catalog robots, fixed seeds) run with ``-m slow``; a representative slice of each
-family runs by default.
+The scenes are :mod:`qpcoord.scenario.stress`'s (checked here: with ``safety: off`` they have
+contacts). Contacts are counted by the metrics code from the executed trajectories, in
+continuous time. All 200 run with ``-m slow`` (and in ``benchmarks/stress.py``, which writes
+``results/bench/stress.md``); a representative slice of each family runs by default.
 """
 
 from __future__ import annotations
@@ -13,27 +12,10 @@ import pytest
 
 from qpcoord import solve
 from qpcoord.results.run import RunResult
-from qpcoord.scenario.generate import scenario as generated
-from qpcoord.scenario.schema import Scenario
+from qpcoord.scenario.stress import aggressive, stress_set
 
-FAMILIES = ("random", "circle", "crossing", "corridor")
 #: The default slice: every family once, small enough for the default suite.
 DEFAULT = (("random", 6, 0), ("circle", 6, 1), ("crossing", 6, 2), ("corridor", 4, 3))
-LIMIT_S = 20.0
-
-
-def stress_set(count: int = 200) -> list[tuple[str, int, int]]:
-    """``count`` scenes: families in turn, 4-16 robots, seed = index."""
-    return [(FAMILIES[k % 4], 4 + (5 * k) % 13, k) for k in range(count)]
-
-
-def aggressive(family: str, robots: int, seed: int, *, safety: bool = True) -> Scenario:
-    s = generated(family, robots, seed)
-    method = s.method.model_copy(
-        update={"repulsion": "current", "iterations": {"force": 1, "qp": 1}, "safety": safety}
-    )
-    time = s.time.model_copy(update={"limit": min(s.time.limit, LIMIT_S)})
-    return s.model_copy(update={"method": method, "time": time})
 
 
 def contacts(result: RunResult) -> str:
