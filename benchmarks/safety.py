@@ -79,7 +79,7 @@ def run(family: str, robots: int, steps: int, reuse: bool) -> tuple[SafetyFilter
     for _ in range(steps):
         nominal = [go_to_goal(x, g) for x, g in zip(states, goals, strict=True)]
         bodies = [
-            holonomic_body(XAVIER, x, n, DT, r.priority, realiser(x, n))
+            holonomic_body(XAVIER, x, n, DT, r.rank, realiser(x, n))
             for x, n, r in zip(states, nominal, s.robots, strict=True)
         ]
         commands = safety.filter(bodies, [Command(n) for n in nominal], DT)

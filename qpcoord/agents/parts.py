@@ -46,6 +46,10 @@ class PartsAgent:
     def priority(self) -> int:
         return self.base.priority
 
+    @priority.setter
+    def priority(self, value: int) -> None:
+        self.base.priority = value
+
     @property
     def model(self) -> RobotModel:
         return self.base.model

@@ -301,7 +301,7 @@ def make_planar(index: int, spec: Robot, model: RobotModel, update: str, method:
     return build(
         index=index,
         name=spec.name,
-        priority=spec.priority,
+        priority=spec.rank,
         model=model,
         state=start_state(spec),
         chord=chord,

@@ -121,10 +121,9 @@ class Agent(Protocol):
     @property
     def name(self) -> str: ...
 
-    @property
-    def priority(self) -> int:
-        """1 is highest; equal priorities avoid each other."""
-        ...
+    #: 1 is highest; equal priorities avoid each other. Set by the run when an automatic
+    #: priority is revised on deadlock (:mod:`qpcoord.planning.priorities`).
+    priority: int
 
     @property
     def model(self) -> RobotModel: ...

@@ -189,7 +189,7 @@ def make_unified(index: int, spec: Robot, model: RobotModel, update: str, method
     return UnifiedAgent(
         index=index,
         name=spec.name,
-        priority=spec.priority,
+        priority=spec.rank,
         model=model,
         state=start_state(spec),
         chord=Chord.straight(

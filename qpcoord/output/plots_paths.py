@@ -77,7 +77,7 @@ def plot_paths(result: RunResult) -> Figure:
             ax.plot(chord[:, 0], chord[:, 1], ls="--", lw=0.8, marker=".", ms=3, color=c,
                     alpha=0.35 + 0.5 * rank / max(len(shown) - 1, 1))  # fmt: skip
         path = result.poses[:, i, :2]
-        label = f"{spec.name} ({spec.model}, priority {spec.priority})"
+        label = f"{spec.name} ({spec.model}, priority {spec.rank})"
         ax.plot(path[:, 0], path[:, 1], lw=2.0, color=c, label=label)
         for k in marks:
             ax.add_patch(Circle(tuple(path[k]), radius, fill=False, lw=0.6, color=c, alpha=0.6))

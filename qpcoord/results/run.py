@@ -27,7 +27,7 @@ RUN_COLUMNS = (
     "scenario", "update", "success", "collisions", "min_clearance_m", "makespan_s",
     "path_ratio_mean", "path_ratio_max", "jerk_mean", "ee_line_dev_max_m", "ee_line_failures",
     "cycle_ms_median", "cycle_ms_p95", "solver_failures", "safety_active_frac", "safety_infeasible",
-    "deadlocks_resolved", "planner_obstacles_dropped", "wall_s", "error",
+    "deadlocks_resolved", "priority_swaps", "planner_obstacles_dropped", "wall_s", "error",
 )  # fmt: skip
 ROBOT_COLUMNS = (
     "scenario", "update", "robot", "model", "priority", "reached", "time_to_goal_s",
@@ -83,6 +83,7 @@ class RunResult:
     deadlocks_resolved: Array | None = None
     planner_obstacles_dropped: int = 0
     ee_line_failures: int = 0
+    priority_swaps: int = 0
 
     @property
     def steps(self) -> int:
@@ -125,6 +126,7 @@ class RunResult:
             "deadlocks_resolved": ""
             if self.deadlocks_resolved is None
             else int(self.deadlocks_resolved.sum()),
+            "priority_swaps": self.priority_swaps,
             "planner_obstacles_dropped": self.planner_obstacles_dropped,
             "wall_s": self.wall_s,
             "error": "",
@@ -140,7 +142,7 @@ class RunResult:
             resolved = "" if self.deadlocks_resolved is None else int(self.deadlocks_resolved[k])
             rows.append(
                 {"scenario": self.scenario.name, "update": self.update, "model": spec.model,
-                 "priority": spec.priority, **row, "safety_active_frac": float(active[k]),
+                 "priority": spec.rank, **row, "safety_active_frac": float(active[k]),
                  "safety_infeasible": infeasible, "deadlocks_resolved": resolved}
             )  # fmt: skip
         return rows

@@ -25,11 +25,13 @@ from qpcoord.agents.factory import make_agents
 from qpcoord.agents.protocol import Horizon
 from qpcoord.errors import RunTimeout
 from qpcoord.planning.levels import LevelPlanners, replan, static_planning_obstacles
+from qpcoord.planning.priorities import ranked as ranked_robots
+from qpcoord.planning.priorities import resolve_priorities
 from qpcoord.planning.problem import PlannerSettings
 from qpcoord.results.run import RunResult
 from qpcoord.run.deadlocks import DeadlockMonitor, DeadlockSettings
 from qpcoord.run.neighbours import NeighbourIndex, Snapshot
-from qpcoord.run.recorder import Recorder
+from qpcoord.run.recorder import Recorder, RunCounts
 from qpcoord.safety.filter import SafetyFilter, SafetySettings
 from qpcoord.scenario.schema import Scenario
 from qpcoord.world.static import StaticWorld
@@ -54,8 +56,9 @@ def solve(
     iterations = m.iterations_for(update)
     world = StaticWorld.from_spec(scenario.world)
     world_3d = world.field_3d()
+    ranked = ranked_robots(scenario)
+    scenario = resolve_priorities(scenario, world)
     agents = make_agents(scenario, update, world)
-    order = sorted(range(len(agents)), key=lambda i: agents[i].priority)
     planner_settings = PlannerSettings(knots=m.plan_knots)
     planners = LevelPlanners(dt, world.bounds, planner_settings)
     static_obstacles = static_planning_obstacles(world, planner_settings)
@@ -65,14 +68,14 @@ def solve(
     settings = SafetySettings(margin_m=m.safety_margin, lookahead_m=m.safety_lookahead)
     safety = SafetyFilter(world, len(agents), settings) if m.safety else None
     deadlocks = (
-        DeadlockMonitor(len(agents), m.d_r, DeadlockSettings(window_s=m.deadlock_window))
+        DeadlockMonitor(len(agents), m.d_r, DeadlockSettings(window_s=m.deadlock_window), ranked)
         if m.deadlock_window > 0
         else None
     )
     recorder = Recorder(agents)
     recorder.record(0.0)
     recorder.snapshot(0.0)
-    failures = line_failures = 0
+    counts = RunCounts()
 
     for step in range(1, int(np.ceil(scenario.time.limit / dt - 1e-9)) + 1):
         t = (step - 1) * dt
@@ -85,14 +88,15 @@ def solve(
         index = NeighbourIndex(
             agents, snapshot, world, world_3d, m.repulsion, m.d_r, travel, spatial_index
         )
-        for i in order:
+        # Highest priority first (priorities change only when an automatic one is revised).
+        for i in sorted(range(len(agents)), key=lambda i: agents[i].priority):
             report = agents[i].update(index.around(i), iterations)
-            failures += report.failures
-            line_failures += report.line_failures
+            counts.solver_failures += report.failures
+            counts.ee_line_failures += report.line_failures
         renew = (step - 1) % m.replan_every == 0 or any(a.needs_plan() for a in agents)
         horizon = Horizon(t, dt, m.plan_knots, renew)
         requests = [a.plan_request(horizon) for a in agents]
-        failures += replan(requests, static_obstacles, t, planners, m.goal_tolerance)
+        counts.solver_failures += replan(requests, static_obstacles, t, planners, m.goal_tolerance)
         commands = [a.command(t, dt) for a in agents]
         if safety is not None:
             pairs = zip(agents, commands, strict=True)
@@ -113,7 +117,6 @@ def solve(
             break
     wall_s = time.perf_counter() - wall_start
     resolved = None if deadlocks is None else deadlocks.resolved
-    return recorder.result(
-        scenario, update, world, failures, wall_s, safety, resolved, planners.dropped,
-        line_failures,
-    )  # fmt: skip
+    counts.planner_obstacles_dropped = planners.dropped
+    counts.priority_swaps = 0 if deadlocks is None else deadlocks.swaps
+    return recorder.result(scenario, update, world, counts, wall_s, safety, resolved)

@@ -13,6 +13,10 @@ meets), taken as a disc where it stands
 blocker deterministically, which breaks the symmetry that kept the robots balanced. Its window
 then starts over; a resolution *counts* (``deadlocks_resolved``) when the robot gains
 ``progress_m`` within the next window.
+
+**Revised priorities.** A stuck robot whose priority was set by the ordering rule
+(``priority: auto``) also swaps priorities with the highest-priority automatically ranked robot
+that blocks it and outranks it (:mod:`qpcoord.planning.priorities`; ``priority_swaps``).
 """
 
 from __future__ import annotations
@@ -41,10 +45,14 @@ class DeadlockMonitor:
     robots: int
     d_r_m: float
     settings: DeadlockSettings = field(default_factory=DeadlockSettings)
+    #: Per robot, whether its priority is automatic (and may be revised); none by default.
+    ranked: Sequence[bool] = ()
     resolved: Array = field(init=False)
     detected: Array = field(init=False)
+    swaps: int = field(init=False, default=0)
 
     def __post_init__(self) -> None:
+        self.ranked = list(self.ranked) or [False] * self.robots
         self.resolved = np.zeros(self.robots, int)
         self.detected = np.zeros(self.robots, int)
         self._best = np.full(self.robots, np.inf)
@@ -69,5 +77,17 @@ class DeadlockMonitor:
             gaps = np.linalg.norm(positions - positions[i], axis=1) - radii - radii[i]
             blockers = [j for j in range(len(agents)) if j != i and gaps[j] < 2 * self.d_r_m]
             self.detected[i] += 1
+            self._swap_priority(i, blockers, agents)
             self._pending[i] = a.reroute(positions[blockers], radii[blockers])
             self._best[i], self._since[i] = distance, t_s
+
+    def _swap_priority(self, i: int, blockers: list[int], agents: Sequence[Agent]) -> None:
+        """Swap priorities with the highest automatically ranked blocker that outranks ``i``."""
+        if not self.ranked[i]:
+            return
+        above = [j for j in blockers if self.ranked[j] and agents[j].priority < agents[i].priority]
+        if not above:
+            return
+        j = min(above, key=lambda k: (agents[k].priority, k))
+        agents[i].priority, agents[j].priority = agents[j].priority, agents[i].priority
+        self.swaps += 1

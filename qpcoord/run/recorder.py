@@ -21,6 +21,16 @@ from qpcoord.world.static import StaticWorld
 
 
 @dataclass
+class RunCounts:
+    """What a run counts beside its trajectories (see docs/metrics.md)."""
+
+    solver_failures: int = 0
+    ee_line_failures: int = 0
+    planner_obstacles_dropped: int = 0
+    priority_swaps: int = 0
+
+
+@dataclass
 class Recorder:
     """Samples of every robot, in scenario order."""
 
@@ -68,12 +78,10 @@ class Recorder:
         scenario: Scenario,
         update: str,
         world: StaticWorld,
-        failures: int,
+        counts: RunCounts,
         wall_s: float,
         safety: SafetyFilter | None,
         deadlocks_resolved: Array | None = None,
-        planner_obstacles_dropped: int = 0,
-        ee_line_failures: int = 0,
     ) -> RunResult:
         m = scenario.method
         times = np.asarray(self.times)
@@ -113,7 +121,7 @@ class Recorder:
             arm_joints=joints,
             planned_configurations={n: np.stack(q) for n, q in self.planned.items()},
             cycle_ms=np.asarray(self.cycle_ms),
-            solver_failures=failures,
+            solver_failures=counts.solver_failures,
             metrics=run_metrics,
             robot_metrics=robot_metrics,
             wall_s=wall_s,
@@ -121,6 +129,7 @@ class Recorder:
             safety_infeasible=None if safety is None else safety.stats.infeasible.copy(),
             safety_ms=np.zeros(0) if safety is None else np.asarray(safety.stats.filter_ms),
             deadlocks_resolved=deadlocks_resolved,
-            planner_obstacles_dropped=planner_obstacles_dropped,
-            ee_line_failures=ee_line_failures,
+            planner_obstacles_dropped=counts.planner_obstacles_dropped,
+            ee_line_failures=counts.ee_line_failures,
+            priority_swaps=counts.priority_swaps,
         )

@@ -157,6 +157,11 @@ class Method(Model):
         description="a robot that gains no 0.1 m toward its goal for this long (s) is rerouted "
         "around the robots that block it; 0 turns deadlock resolution off",
     )
+    priority: Literal["given", "auto"] = Field(
+        "given",
+        description="given: every robot's own priority; auto: rank every robot by the ordering "
+        "rule (longest guided path first), whatever its file says",
+    )
     safety: bool = Field(
         True,
         description="the safety layer: one barrier QP over all robots every sampling time "
@@ -210,7 +215,11 @@ def _bare_list_is_base(value: Any) -> Any:
 class Robot(Model):
     name: str = Field(pattern=ROBOT_NAME_PATTERN)
     model: str = Field(description="catalog model name")
-    priority: int = Field(1, ge=1, description="1 is highest; equal priorities avoid each other")
+    priority: Annotated[int, Field(ge=1)] | Literal["auto"] = Field(
+        1,
+        description="1 is highest; equal priorities avoid each other; 'auto': ranked by the "
+        "ordering rule (longest guided path first) below every robot given a number",
+    )
     start: Pose
     goal: Pose
     elastic: dict[str, NonNegative] = Field(
@@ -224,6 +233,13 @@ class Robot(Model):
 
     _wrap_start = field_validator("start", mode="before")(_bare_list_is_base)
     _wrap_goal = field_validator("goal", mode="before")(_bare_list_is_base)
+
+    @property
+    def rank(self) -> int:
+        """The priority as a number (``auto`` is resolved when a run starts)."""
+        if self.priority == "auto":
+            raise ValueError(f"robot {self.name}: priority 'auto' is not resolved yet")
+        return self.priority
 
     @property
     def k_c_base(self) -> float:
