@@ -8,8 +8,14 @@ or 3 higher-priority robots moving across the area:
 * **warm**: a replan 0.5 s later from the shifted previous solution, as the run does, with the
   bases moved along their first plans; median of ``REPLANS`` consecutive replans.
 
-Run: ``python benchmarks/base_planner.py``. Target: warm replan <= 10 ms for one base, 50 knots
-and 3 moving obstacles.
+Then levels of 10 and 20 Scouts swapping across a circle (the ``circle`` family, one priority
+level), planned as a run plans them (:func:`qpcoord.planning.levels.replan`: more than four bases
+are planned one at a time, each seeing the others' plans): the wall time of one replan of the
+whole level, median and largest over ``LEVEL_REPLANS`` replans ``SHIFT`` sampling times apart,
+with the robots driven along their plans in between, and the replans that failed.
+
+Run: ``python benchmarks/base_planner.py``. Targets: warm replan <= 10 ms for one base, 50 knots
+and 3 moving obstacles; <= 100 ms for a level of 10 bases.
 """
 
 from __future__ import annotations
@@ -20,15 +26,21 @@ import time
 
 import numpy as np
 
+from qpcoord.agents.factory import make_agents
+from qpcoord.agents.protocol import Horizon
+from qpcoord.planning.levels import LevelPlanners, replan, static_planning_obstacles
 from qpcoord.planning.nlp import LevelPlanner
 from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
 from qpcoord.robots.catalog import CATALOG
+from qpcoord.scenario.generate import scenario as generated
+from qpcoord.world.static import StaticWorld
 
 H = 0.1
 REPLANS = 8
 SHIFT = 5
 BOUNDS = np.array([-5.0, -5.0, 5.0, 5.0])
 MODELS = ("bullwinkle", "scout2", "peoplebot", "scout2")
+LEVEL_REPLANS = 8
 
 
 def level(bases: int) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -62,8 +74,8 @@ def run(bases: int, knots: int, obstacles: int) -> tuple[float, float, int]:
     t_cold = time.perf_counter()
     planner = LevelPlanner(models, H, BOUNDS, settings)
     cold_ms = 0.0
-    for replan in range(REPLANS + 1):
-        t0 = replan * SHIFT * H
+    for k in range(REPLANS + 1):
+        t0 = k * SHIFT * H
         refs = np.stack(
             [
                 reference_path(np.stack([s[:2], g]), 0.8 * m.v_max_mps, H, knots)
@@ -74,7 +86,7 @@ def run(bases: int, knots: int, obstacles: int) -> tuple[float, float, int]:
             t0, states, controls, refs, np.zeros(bases), np.zeros(bases),
             moving(obstacles, knots, t0),
         )  # fmt: skip
-        if replan == 0:
+        if k == 0:
             cold_ms = (time.perf_counter() - t_cold) * 1e3
         else:
             warm.append(stats.wall_ms)
@@ -84,6 +96,31 @@ def run(bases: int, knots: int, obstacles: int) -> tuple[float, float, int]:
         states = np.array([p.state_at(t0 + SHIFT * H) for p in plans])
         controls = np.array([p.input_at(t0 + SHIFT * H) for p in plans])
     return cold_ms, statistics.median(warm), failures
+
+
+def level_replans(bases: int, replans: int) -> tuple[float, float, int]:
+    """Median and largest wall time (ms) of replanning a level of ``bases`` Scouts, failures."""
+    s = generated("circle", bases, 0, model="scout2", same_priority=True)
+    world = StaticWorld.from_spec(s.world)
+    agents = make_agents(s, "qp", world)
+    settings = PlannerSettings(knots=s.method.plan_knots)
+    planners = LevelPlanners(H, world.bounds, settings)
+    static = static_planning_obstacles(world, settings)
+    times, failures = [], 0
+    for k in range(replans + 1):
+        t = k * SHIFT * H
+        for a in agents:
+            a.prepare()
+        requests = [a.plan_request(Horizon(t, H, settings.knots, True)) for a in agents]
+        start = time.perf_counter()
+        failures += replan(requests, static, t, planners, s.method.goal_tolerance)
+        if k:  # the first replan builds the solvers
+            times.append((time.perf_counter() - start) * 1e3)
+        for step in range(SHIFT):
+            tt = t + step * H
+            for a in agents:
+                a.apply(a.command(tt, H), tt, H)
+    return statistics.median(times), max(times), failures
 
 
 def main() -> None:
@@ -98,6 +135,12 @@ def main() -> None:
             for obstacles in (0, 3):
                 cold, warm, failures = run(bases, knots, obstacles)
                 print(f"| {bases} | {knots} | {obstacles} | {cold:.0f} | {warm:.1f} | {failures} |")
+    print()
+    print("| bases in the level | replan ms (median) | replan ms (largest) | failed replans |")
+    print("|---|---|---|---|")
+    for bases in (5,) if args.quick else (10, 20):
+        median, largest, failed = level_replans(bases, 2 if args.quick else LEVEL_REPLANS)
+        print(f"| {bases} | {median:.1f} | {largest:.1f} | {failed} |")
 
 
 if __name__ == "__main__":
