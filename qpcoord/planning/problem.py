@@ -21,7 +21,7 @@ class PlannerSettings:
     #: Disc and edge slots of a planner to start with; doubled when more are within reach,
     #: up to the maxima (beyond them the farthest are left out and counted).
     obstacle_slots: int = 8
-    edge_slots: int = 4
+    edge_slots: int = 0
     max_obstacle_slots: int = 64
     max_edge_slots: int = 64
     nominal_speed_fraction: float = 0.8
@@ -44,9 +44,11 @@ def reference_path(path: Array, speed_mps: float, step_s: float, knots: int) -> 
 
 
 def bucket(count: int, smallest: int, largest: int) -> int:
-    """Slots for ``count`` obstacles: ``smallest`` doubled until it holds them, at most
-    ``largest`` (so a planner is rebuilt for a few sizes only)."""
-    slots = smallest
+    """Slots for ``count`` obstacles: ``smallest`` if they fit, else doubled from at least 4
+    until they do, at most ``largest`` (so a planner is rebuilt for a few sizes only)."""
+    if count <= smallest:
+        return smallest
+    slots = max(smallest, 4)
     while slots < count and slots < largest:
         slots *= 2
     return min(slots, largest)
