@@ -154,8 +154,11 @@ def corridor(agents: int, seed: int) -> dict:
     return _scene(f"ng-corridor-n{agents}", bounds, robots, 90.0)
 
 
-def navground_scene(make: Callable[[int, int], dict], agents: int) -> Scenario:
-    """navground's scene, written out; the first seed whose conversion is a valid scenario."""
+def navground_scene(
+    make: Callable[[int, int], dict], agents: int, *, write: bool = True
+) -> Scenario:
+    """navground's scene (written out unless ``write`` is false): the first seed whose
+    conversion is a valid scenario."""
     error: ScenarioError | None = None
     for seed in range(20):
         data = make(agents, seed)
@@ -164,15 +167,16 @@ def navground_scene(make: Callable[[int, int], dict], agents: int) -> Scenario:
         except ScenarioError as err:
             error = err
             continue
-        SCENES.mkdir(parents=True, exist_ok=True)
-        (SCENES / f"{data['name']}.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+        if write:
+            SCENES.mkdir(parents=True, exist_ok=True)
+            (SCENES / f"{data['name']}.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
         return scenario
     raise RuntimeError(f"no valid conversion of {make.__name__} with {agents} agents: {error}")
 
 
 def scenes(sizes: list[int], quick: bool) -> list[Scenario]:
     if quick:
-        return [navground_scene(antipodal, 4)]
+        return [navground_scene(antipodal, 4, write=False)]
     out = []
     for n in [s for s in sizes if s >= 8]:
         out += [navground_scene(make, n) for make in (antipodal, cross, corridor)]
