@@ -182,7 +182,9 @@ def scenes(sizes: list[int], quick: bool) -> list[Scenario]:
         out += [navground_scene(make, n) for make in (antipodal, cross, corridor)]
     for n in [s for s in sizes if s <= 16]:
         for family in FAMILIES:
-            out += [generated(family, n, 0, model=AGENT_MODEL), generated(family, n, 0)]
+            for label, model in (("xavier", AGENT_MODEL), ("mixed", None)):
+                g = generated(family, n, 0, model=model)
+                out.append(g.model_copy(update={"name": f"{g.name}-{label}"}))
     return out
 
 
@@ -385,6 +387,25 @@ def main() -> None:
         peers = ", ".join(r["method"] for r in clean) or "none"
         fastest = "" if best is None else f"{best['makespan']:.1f}"
         report(f"| {s.name} | {ours_cell} | {peers} | {fastest} | {ratio} |")
+    report()
+    ours_rows = [r for _, rows in summary for r in rows[: len(updates)]]
+    peer_rows = [r for _, rows in summary for r in rows[len(updates) :]]
+    qp_clean = [s for s, rows in summary if rows[0]["success"]]
+    peer_clean = [s for s, rows in summary if any(r["success"] for r in rows[len(updates) :])]
+    missed = [s for s in peer_clean if s not in qp_clean]
+    within = 0
+    for _, rows in summary:
+        clean = [r for r in rows[len(updates) :] if r["success"]]
+        if rows[0]["success"] and clean:
+            within += rows[0]["makespan"] <= 1.2 * min(r["makespan"] for r in clean)
+    touching = sum(r["contacts"] > 0 for r in ours_rows)
+    report(f"Scenes: {len(summary)}. qpcoord runs with a contact: {touching} of {len(ours_rows)}; "
+           f"peer runs with a contact: {sum(r['contacts'] > 0 for r in peer_rows)} of "
+           f"{len(peer_rows)}.")  # fmt: skip
+    report(f"qpcoord qp reaches every goal without contact in {len(qp_clean)} scenes; some peer "
+           f"does in {len(peer_clean)}; a peer does and qp does not in {len(missed)} "
+           f"({', '.join(s.name for s in missed) or 'none'}); qp within 1.2x of the best such "
+           f"peer's makespan in {within}.")  # fmt: skip
     report.close()
 
 
