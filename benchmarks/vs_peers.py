@@ -199,15 +199,7 @@ def metrics(s: Scenario, positions: np.ndarray) -> tuple[RunMetrics, int]:
     """The same metrics code for every method, from positions (T, R, 2) at the scene's dt."""
     world = StaticWorld.from_spec(s.world)
     radii = np.array([robot_model(r.model, r.drive).radius_m for r in s.robots])
-    geometry = Geometry(
-        radii_m=radii,
-        circles=tuple(
-            (world.circle_centres[k], float(world.circle_radii_m[k]))
-            for k in range(world.circle_radii_m.shape[0])
-        ),
-        polygons=world.polygons,
-        bounds=world.bounds,
-    )
+    geometry = Geometry.of(world, radii)
     run, robots = evaluate(
         names=[r.name for r in s.robots],
         times=np.arange(positions.shape[0], dtype=float) * s.time.dt,

@@ -29,6 +29,7 @@ from qpcoord.geometry import (
     polygon_distance,
     segment_segment_distance,
 )
+from qpcoord.world.static import StaticWorld
 
 #: Clearances below this (m) count as contact; tolerates round-off of exact grazing.
 COLLISION_TOLERANCE_M = 1e-9
@@ -68,6 +69,15 @@ class Geometry:
     circles: tuple[tuple[Array, float], ...]
     polygons: tuple[Array, ...]
     bounds: Array
+
+    @classmethod
+    def of(cls, world: StaticWorld, radii_m: Array) -> Geometry:
+        """The static world's discs, polygons and walls, with the robots' radii."""
+        circles = tuple(
+            (world.circle_centres[k], float(world.circle_radii_m[k]))
+            for k in range(world.circle_radii_m.shape[0])
+        )
+        return cls(np.asarray(radii_m, float), circles, world.polygons, world.bounds)
 
 
 def pair_clearance(positions: Array, radii_m: Array) -> Array:

@@ -88,15 +88,7 @@ class Recorder:
         poses = np.stack(self.poses)
         joints = {name: np.stack(q) for name, q in self.joints.items()}
         outcomes = [a.outcome() for a in self.agents]
-        geometry = Geometry(
-            radii_m=np.array([a.model.radius_m for a in self.agents]),
-            circles=tuple(
-                (world.circle_centres[k], float(world.circle_radii_m[k]))
-                for k in range(world.circle_radii_m.shape[0])
-            ),
-            polygons=world.polygons,
-            bounds=world.bounds,
-        )
+        geometry = Geometry.of(world, np.array([a.model.radius_m for a in self.agents]))
         run_metrics, robot_metrics = evaluate(
             names=[a.name for a in self.agents],
             times=times,
