@@ -72,9 +72,11 @@ class LineHold:
         return float(np.linalg.norm(self.line.compute_error(self.configuration)))
 
     def holds(self, q: Array) -> bool:
-        """``q`` is within ``tol_m`` of the line and within the joint limits (to rounding)."""
+        """``q`` is within ``tol_m`` of the line and within the joint limits (to rounding);
+        leaves the configuration at ``q``."""
+        error = self.error(q)  # first: the configuration is the QP's linearisation point
         low, high = self.lower - LIMIT_ROUNDING, self.upper + LIMIT_ROUNDING
-        return bool(np.all(q >= low) and np.all(q <= high)) and self.error(q) <= self.tol_m
+        return bool(np.all(q >= low) and np.all(q <= high)) and error <= self.tol_m
 
     def hold(self, q: Array) -> Array | None:
         """The first Newton iterate from ``q`` that :meth:`holds`, or ``None``."""
@@ -82,7 +84,6 @@ class LineHold:
         for _ in range(self.max_iterations + 1):
             if self.holds(q):
                 return q
-            self.configuration.update(q)
             problem = mink.build_ik(
                 self.configuration, [], dt=1.0, damping=self.mu, limits=self.limits,
                 constraints=[self.line],
