@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TABLE_COLUMNS = (
     "scenario", "update", "success", "collisions", "min_clearance_m", "makespan_s",
     "path_ratio_mean", "jerk_mean", "ee_line_failures", "safety_active_frac",
-    "safety_infeasible", "deadlocks_resolved",
+    "safety_infeasible", "safety_brakes", "deadlocks_resolved",
 )  # fmt: skip
 
 Row = dict[str, str]

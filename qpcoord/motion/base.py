@@ -102,6 +102,23 @@ def _turn_toward(
     return w, float(wrap_angle(theta + w * dt_s))
 
 
+def arc_step(
+    x: float, y: float, theta: float, v: float, w: float, dt_s: float
+) -> tuple[float, float, float]:
+    """A unicycle's pose after ``dt_s`` at constant ``(v, w)``: exact, an arc of radius v/w."""
+    if abs(w) > 1e-9:
+        return (
+            float(x + v / w * (np.sin(theta + w * dt_s) - np.sin(theta))),
+            float(y - v / w * (np.cos(theta + w * dt_s) - np.cos(theta))),
+            theta + w * dt_s,
+        )
+    return (
+        float(x + v * dt_s * np.cos(theta)),
+        float(y + v * dt_s * np.sin(theta)),
+        theta + w * dt_s,
+    )
+
+
 def unicycle_limits(
     model: RobotModel, v: float, w: float, v_prev: float, w_prev: float, dt_s: float
 ) -> tuple[float, float]:
@@ -196,15 +213,8 @@ class UnicycleDrive:
         v, w = self._limit(v_des, w_des, state, dt_s)
         if abs(w * dt_s) > abs(err) and v == 0.0:
             w = err / dt_s
-        theta = state.theta_rad
-        if abs(w) > 1e-9:
-            # Exact integration of the unicycle over the step (an arc of radius v/w).
-            x = state.x_m + v / w * (np.sin(theta + w * dt_s) - np.sin(theta))
-            y = state.y_m - v / w * (np.cos(theta + w * dt_s) - np.cos(theta))
-        else:
-            x = state.x_m + v * dt_s * np.cos(theta)
-            y = state.y_m + v * dt_s * np.sin(theta)
-        theta_new = float(wrap_angle(theta + w * dt_s))
+        x, y, theta = arc_step(state.x_m, state.y_m, state.theta_rad, v, w, dt_s)
+        theta_new = float(wrap_angle(theta))
         vel = (v * float(np.cos(theta_new)), v * float(np.sin(theta_new)))
         return replace(
             state,

@@ -119,6 +119,7 @@ class Recorder:
             wall_s=wall_s,
             safety_active=None if safety is None else safety.stats.active.copy(),
             safety_infeasible=None if safety is None else safety.stats.infeasible.copy(),
+            safety_brakes=None if safety is None else safety.stats.braking.copy(),
             safety_ms=np.zeros(0) if safety is None else np.asarray(safety.stats.filter_ms),
             deadlocks_resolved=deadlocks_resolved,
             planner_obstacles_dropped=counts.planner_obstacles_dropped,

@@ -32,22 +32,101 @@ reasons about (``v_top``, ``w_top``: the largest speed and turn rate reachable t
 barrier rows absorb it (:func:`~qpcoord.safety.barriers.closing_speed_bound`). By the next step
 ``P``'s velocity has turned with the heading, ``M(th + w dt) (v, w) = R(w dt) u``, by up to the
 jump ``|u| w_top dt``, which the rows keep in reserve.
+
+**Stopping.** Every drive also has a backup policy, a state feedback the shield
+(:mod:`qpcoord.safety.shield`) relies on: brake at the limit along its own motion until at rest.
+A holonomic base slows its velocity along itself, ``v' = v (1 - b dt / |v|)`` (zero once
+``|v| <= b dt``), ``b = a_max cos(pi/16)``; a unicycle brings its speed and turn rate to zero at
+their accelerations, ``v' = v - sgn(v) min(|v|, a_max dt)``, ``w' = w - sgn(w) min(|w|, alpha dt)``,
+held over each step (exact arcs, as the plant integrates them). Both are inside every bound of
+the drive, and both are deterministic functions of the state, so the stopping trajectory from
+the state one braking step later is the tail of the one from now.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from qpcoord.geometry import Array
-from qpcoord.motion.base import BaseState
+from qpcoord.motion.base import BaseState, arc_step
 from qpcoord.motion.command import Command
 from qpcoord.robots.model import Drive, RobotModel
 
 #: Sides of the polygons that stand in for a holonomic base's speed and acceleration discs.
 POLYGON_SIDES = 16
+#: A stopping trajectory is cut after this many sampling times (a guard; braking ends far sooner).
+MAX_STOP_STEPS = 10_000
+
+
+class Stopping(Protocol):
+    """A drive's backup policy: brake at the limit along its own motion until at rest."""
+
+    def velocity(self, state: BaseState, dt_s: float) -> Array:
+        """The world-frame velocity of the body's point over the next braking step."""
+        ...
+
+    def path(self, state: BaseState, dt_s: float) -> Array:
+        """(K, 2) base centre at the samples while braking from ``state`` to rest (K >= 0)."""
+        ...
+
+
+@dataclass(frozen=True)
+class HolonomicStopping:
+    """A holonomic base slowing along its velocity by ``brake_mps2``."""
+
+    brake_mps2: float
+
+    def braked(self, vel: Array, dt_s: float) -> Array:
+        speed = float(np.linalg.norm(vel))
+        if speed <= self.brake_mps2 * dt_s:
+            return np.zeros(2)
+        return np.asarray(vel * (1.0 - self.brake_mps2 * dt_s / speed))
+
+    def velocity(self, state: BaseState, dt_s: float) -> Array:
+        return self.braked(np.asarray(state.vel_mps, float), dt_s)
+
+    def path(self, state: BaseState, dt_s: float) -> Array:
+        p, v, out = state.position, np.asarray(state.vel_mps, float), []
+        for _ in range(MAX_STOP_STEPS):
+            v = self.braked(v, dt_s)
+            if not v.any():
+                break
+            p = p + v * dt_s
+            out.append(p)
+        return np.array(out).reshape(-1, 2)
+
+
+@dataclass(frozen=True)
+class UnicycleStopping:
+    """A unicycle bringing its speed and turn rate to zero at their accelerations; its point
+    is the look-ahead point at ``lookahead_m``."""
+
+    a_max_mps2: float
+    alpha_max_radps2: float
+    lookahead_m: float
+
+    def inputs(self, v: float, w: float, dt_s: float) -> tuple[float, float]:
+        dv, dw = self.a_max_mps2 * dt_s, self.alpha_max_radps2 * dt_s
+        return float(np.sign(v) * max(abs(v) - dv, 0.0)), float(np.sign(w) * max(abs(w) - dw, 0.0))
+
+    def velocity(self, state: BaseState, dt_s: float) -> Array:
+        M, _ = look_ahead_map(state.theta_rad, self.lookahead_m)
+        return np.asarray(M @ np.array(self.inputs(state.v_mps, state.omega_radps, dt_s)))
+
+    def path(self, state: BaseState, dt_s: float) -> Array:
+        x, y, th, v, w = state.x_m, state.y_m, state.theta_rad, state.v_mps, state.omega_radps
+        out = []
+        for _ in range(MAX_STOP_STEPS):
+            v, w = self.inputs(v, w, dt_s)
+            if v == 0.0 and w == 0.0:
+                break
+            x, y, th = arc_step(x, y, th, v, w, dt_s)
+            out.append((x, y))
+        return np.array(out, float).reshape(-1, 2)
 
 
 @dataclass(frozen=True)
@@ -66,6 +145,10 @@ class SafetyBody:
         speed_max_mps: the largest ``|u|`` the bounds allow.
         priority: 1 is highest; the lower robot gives way.
         realise: the robot's command for a safe ``u``.
+        state: the base's present state.
+        footprint_m: the radius of the base's footprint around its centre, as the metrics
+            measure it, plus what the motion between samples can add (a unicycle's arc).
+        stopping: the drive's backup policy.
     """
 
     point_m: Array
@@ -79,14 +162,13 @@ class SafetyBody:
     speed_max_mps: float
     priority: int
     realise: Callable[[Array], Command]
+    state: BaseState
+    footprint_m: float
+    stopping: Stopping
 
     def braking(self, dt_s: float) -> Array:
-        """``u`` that slows ``P`` along its velocity as hard as it always can."""
-        v = self.velocity_mps
-        speed = float(np.linalg.norm(v))
-        if speed <= self.brake_mps2 * dt_s:
-            return np.zeros(2)
-        return np.asarray(v * (1.0 - self.brake_mps2 * dt_s / speed))
+        """``u`` of the first step of the drive's backup policy (braking at its limit)."""
+        return self.stopping.velocity(self.state, dt_s)
 
 
 def inscribed_polygon(
@@ -127,6 +209,9 @@ def holonomic_body(
         speed_max_mps=model.v_max_mps,
         priority=priority,
         realise=realise,
+        state=state,
+        footprint_m=model.radius_m,
+        stopping=HolonomicStopping(model.a_max_mps2 * float(np.cos(np.pi / POLYGON_SIDES))),
     )
 
 
@@ -185,4 +270,8 @@ def unicycle_body(
         speed_max_mps=float(np.hypot(model.v_max_mps, lookahead_m * w_max)),
         priority=priority,
         realise=lambda u: realise_inputs(M_inv @ u),
+        state=state,
+        # The arc between two samples strays at most its sagitta |v w| dt^2 / 8 from the chord.
+        footprint_m=model.radius_m + model.v_max_mps * w_max * dt_s**2 / 8.0,
+        stopping=UnicycleStopping(model.a_max_mps2, model.alpha_max_radps2, lookahead_m),
     )

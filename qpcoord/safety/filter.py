@@ -24,6 +24,11 @@ closing speed ``V`` (times ``reach_factor``, so the pattern changes seldom).
 * **Infeasible means brake.** A QP without solution (or whose solution misses a row) is solved
   again with slack on the barrier rows and every robot of the component aiming to brake as hard
   as it always can; if even that fails, they brake. Counted per robot in ``infeasible``.
+* **Shield.** Whatever the rows and the fallback chose, every command then passes the shield
+  (:mod:`qpcoord.safety.shield`): a robot whose stopping trajectory after the step would come
+  within ``shield_margin_m`` of another's, or of an obstacle, brakes instead (the lower robot of
+  a pair first). That makes contact impossible in continuous time however the QP fares; the
+  rows keep the shield from having to act. Counted per robot in ``braking``.
 * **Solver.** OSQP, set up for a pattern and then only updated while the pattern (robots, input
   rows, barrier pairs) is the same as the previous step's; status always checked.
 """
@@ -51,6 +56,7 @@ from qpcoord.safety.barriers import (
     wall_rows,
 )
 from qpcoord.safety.bodies import SafetyBody
+from qpcoord.safety.shield import shield
 from qpcoord.world.static import StaticWorld
 
 #: A row counts as met within this (m/s).
@@ -81,6 +87,9 @@ class SafetySettings:
         brake_share: the share of a robot's braking capacity one row may count on; the rest
             is left for the other rows it is in (a robot between two converging neighbours
             cannot brake along both normals at once).
+        shield: whether the shield certifies every command (off only to show what it adds).
+        shield_margin_m: the clearance the shield keeps between stopping trajectories (covers
+            the plant's integration error; contact is clearance < 0).
     """
 
     margin_m: float = 0.01
@@ -89,6 +98,8 @@ class SafetySettings:
     max_weight_levels: int = 2
     reach_factor: float = 1.5
     brake_share: float = 0.5
+    shield: bool = True
+    shield_margin_m: float = 1e-3
 
 
 @dataclass(frozen=True)
@@ -113,10 +124,12 @@ class Rows:
 
 @dataclass
 class SafetyStats:
-    """Per robot: sampling times whose command the layer changed, and infeasible ones."""
+    """Per robot: sampling times whose command the layer changed, those whose QP was
+    infeasible, and those the shield made it brake."""
 
     active: Array
     infeasible: Array
+    braking: Array
     steps: int = 0
     filter_ms: list[float] = field(default_factory=list)
     qp_ms: list[float] = field(default_factory=list)
@@ -213,7 +226,9 @@ class SafetyFilter:
         self.world = world
         self.settings = settings or SafetySettings()
         self.reuse_solver = reuse_solver
-        self.stats = SafetyStats(np.zeros(robots, int), np.zeros(robots, int))
+        self.stats = SafetyStats(
+            np.zeros(robots, int), np.zeros(robots, int), np.zeros(robots, int)
+        )
         self._solver: osqp.OSQP | None = None
         self._key: tuple[Any, ...] | None = None
 
@@ -231,11 +246,25 @@ class SafetyFilter:
         self, bodies: Sequence[SafetyBody], commands: Sequence[Command], dt_s: float
     ) -> list[Command]:
         self.stats.steps += 1
+        out, changed = self._barriers(bodies, commands, dt_s)
+        if self.settings.shield:
+            shielded = shield(bodies, out, self.world, dt_s, self.settings.shield_margin_m)
+            out = shielded.commands
+            self.stats.braking += shielded.braking
+            changed |= shielded.braking
+        self.stats.active += changed
+        return out
+
+    def _barriers(
+        self, bodies: Sequence[SafetyBody], commands: Sequence[Command], dt_s: float
+    ) -> tuple[list[Command], NDArray[np.bool_]]:
+        """The commands that keep every barrier row, and which of them differ from nominal."""
         nominal = np.array([b.nominal_mps for b in bodies])
+        changed: NDArray[np.bool_] = np.zeros(len(bodies), bool)
         rows = barrier_rows(bodies, self.world, dt_s, self.settings)
         violated = rows.values(nominal) < rows.lower - ROW_TOLERANCE
         if not violated.any():
-            return list(commands)
+            return list(commands), changed
         label = components(len(bodies), rows)
         conflict = np.isin(label, label[rows.i[violated]])
         chosen = np.flatnonzero(conflict)
@@ -253,8 +282,8 @@ class SafetyFilter:
         for k in chosen:
             if np.linalg.norm(u[k] - nominal[k]) > CHANGED_TOLERANCE:
                 out[k] = bodies[int(k)].realise(u[k])
-                self.stats.active[k] += 1
-        return out
+                changed[k] = True
+        return out, changed
 
     def _solve(self, bodies: Sequence[SafetyBody], rows: Rows, chosen: NDArray[Any], nominal: Array,
                dt_s: float, *, braking: bool) -> tuple[Array, bool]:  # fmt: skip

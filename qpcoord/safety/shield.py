@@ -1,0 +1,109 @@
+r"""The shield: every command the layer lets through keeps a way to stop without contact.
+
+The barrier rows (:mod:`qpcoord.safety.barriers`) bound each pair's closing speed one pair at a
+time; in a dense crowd a robot's rows can contradict each other (it cannot brake along every
+normal at once) and the QP becomes infeasible, which a fallback on the rows alone cannot
+repair. The shield closes that gap with a backup set (after Gurriet et al. 2018, "Towards a
+framework for realizable safety critical control through active set invariance"; the backup
+controller here is each drive's braking of :mod:`qpcoord.safety.bodies`).
+
+**Invariant.** At every sample, for every pair of robots and every robot and static obstacle,
+the *stopping trajectories* -- where each robot goes if from now on it brakes at its limit along
+its own motion -- keep a clearance of at least ``margin`` in continuous time (the segments
+between samples, :mod:`qpcoord.world.clearance`, the very function the metrics measure with).
+
+**Step.** Each robot has a candidate command (nominal, or the QP's). Its trajectory is one step
+under the candidate, then its stopping trajectory from the state that step reaches. While some
+pair or obstacle conflicts (clearance < margin) and not both robots of the pair brake already,
+the robots of the conflict switch to braking: the lower priority of a pair first (the higher one
+keeps its command if that is enough), then the other; a robot against a static obstacle brakes.
+Each round adds at least one robot, so it ends.
+
+**Why it is safe.** Braking is a deterministic state feedback, so a braking robot's trajectory
+now is the tail, one step on, of the trajectory certified at the previous sample; two braking
+robots, or a braking robot and an obstacle, were certified clear then and stay so now. Every
+other pair is checked now. By induction from the start (robots at rest, their trajectories
+points), every executed step is part of a certified trajectory: no contact, in continuous time,
+with any command the layer upstream produces -- nominal, QP solution or fallback.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from qpcoord.geometry import Array
+from qpcoord.motion.command import Command
+from qpcoord.safety.bodies import SafetyBody
+from qpcoord.world.clearance import Geometry, obstacle_clearance, pair_clearance
+from qpcoord.world.static import StaticWorld
+
+
+@dataclass(frozen=True)
+class ShieldOutcome:
+    """The certified commands, and which robots brake (their command replaced)."""
+
+    commands: list[Command]
+    braking: NDArray[np.bool_]
+
+
+def trajectory(body: SafetyBody, command: Command, dt_s: float) -> Array:
+    """(K, 2) base centre: now, after the command's step, then braking from there to rest."""
+    moved = command.state
+    return np.vstack([body.state.position, moved.position, body.stopping.path(moved, dt_s)])
+
+
+def padded(paths: Sequence[Array]) -> Array:
+    """(T, R, 2): every robot's path, held at its last point once it has ended."""
+    T = max(p.shape[0] for p in paths)
+    out = np.empty((T, len(paths), 2))
+    for k, p in enumerate(paths):
+        out[: p.shape[0], k] = p
+        out[p.shape[0] :, k] = p[-1]
+    return out
+
+
+def clearances(paths: Sequence[Array], geometry: Geometry) -> tuple[Array, Array]:
+    """Smallest continuous clearance of every pair (R, R; ``inf`` on the diagonal) and of every
+    robot from the static world (R,) along the paths."""
+    positions = padded(paths)
+    if positions.shape[0] < 2:
+        positions = np.concatenate([positions, positions])
+    pairs = pair_clearance(positions, geometry.radii_m).min(axis=0)
+    static = obstacle_clearance(positions, geometry).min(axis=(0, 2))
+    return pairs, static
+
+
+def shield(bodies: Sequence[SafetyBody], commands: Sequence[Command], world: StaticWorld,
+           dt_s: float, margin_m: float) -> ShieldOutcome:  # fmt: skip
+    """The commands with every conflicting robot braking instead (module docstring)."""
+    n = len(bodies)
+    out = list(commands)
+    if n == 0:
+        return ShieldOutcome(out, np.zeros(0, bool))
+    geometry = Geometry.of(world, np.array([b.footprint_m for b in bodies]))
+    paths = [trajectory(b, c, dt_s) for b, c in zip(bodies, commands, strict=True)]
+    braking: NDArray[np.bool_] = np.zeros(n, bool)
+    priority = np.array([b.priority for b in bodies])
+    for _ in range(n + 1):
+        pairs, static = clearances(paths, geometry)
+        open_pair = (pairs < margin_m) & ~(braking[:, None] & braking[None, :])
+        add = (static < margin_m) & ~braking
+        for i, j in zip(*np.nonzero(np.triu(open_pair, 1)), strict=True):
+            if braking[i] or braking[j]:
+                add[j if braking[i] else i] = True
+            else:
+                # The lower robot yields first (larger number; the later one on a tie).
+                lower = j if (priority[j], j) > (priority[i], i) else i
+                add[lower] = True
+        add &= ~braking
+        if not add.any():
+            break
+        for k in map(int, np.flatnonzero(add)):
+            out[k] = bodies[k].realise(bodies[k].braking(dt_s))
+            paths[k] = trajectory(bodies[k], out[k], dt_s)
+        braking |= add
+    return ShieldOutcome(out, braking)
