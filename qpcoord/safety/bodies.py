@@ -24,14 +24,23 @@ is fully actuated (the Robotarium's near-identity map):
 so the drive's bounds -- ``|v| <= v_max``, ``|w| <= w_max``, ``|v - v_0| <= a_max dt``,
 ``|w - w_0| <= alpha_max dt``, and for skid steer ``|v +- w B/2| <= v_w`` -- are linear in ``u``
 through ``M^{-1}`` (at the present heading). It can always change ``u`` by
-``min(a_max, l alpha_max) dt`` in any direction. The disc around ``P`` grows by ``l`` (it covers
-the footprint whatever the heading). With ``(v, w)`` held over the step ``P`` moves on an arc,
-``|P''| <= |v w| + l w^2``, so it strays at most the drift
-``delta = (v_top w_top + l w_top^2) dt^2 / 2`` from the segment ``P -> P + u dt`` the barrier
-reasons about (``v_top``, ``w_top``: the largest speed and turn rate reachable this step); the
-barrier rows absorb it (:func:`~qpcoord.safety.barriers.closing_speed_bound`). By the next step
-``P``'s velocity has turned with the heading, ``M(th + w dt) (v, w) = R(w dt) u``, by up to the
-jump ``|u| w_top dt``, which the rows keep in reserve.
+``min(a_max, l alpha_max) dt`` in any direction.
+
+The barrier rows measure gaps between the true footprints: the disc of radius ``r`` around the
+axle centre ``c = P - l e``. Over the step the QP takes ``c`` to move with ``P``'s velocity,
+``c + u t``; the true centre strays from that segment by at most the drift
+
+.. math::
+
+    \delta = \tfrac12 (v_{top} w_{top} + l w_{top}^2)\,dt^2 + l\,w_{top}\,dt
+
+(``v_top``, ``w_top``: the largest speed and turn rate reachable this step): with ``(v, w)``
+held ``P`` moves on an arc, ``|P''| <= |v w| + l w^2``, and the offset ``l e`` turns by at most
+``l w_top dt``. The barrier rows absorb it (:func:`~qpcoord.safety.barriers.closing_speed_bound`).
+Taking the gap at ``P`` with a disc of ``r + l`` instead would be simpler, and would close every
+gap narrower than the footprints by ``2 l`` to a pair of unicycles. By the next step ``P``'s
+velocity has turned with the heading, ``M(th + w dt) (v, w) = R(w dt) u``, by up to the jump
+``|u| w_top dt``, which the rows keep in reserve.
 
 **Stopping.** Every drive also has a backup policy, a state feedback the shield
 (:mod:`qpcoord.safety.shield`) relies on: brake at the limit along its own motion until at rest.
@@ -73,6 +82,10 @@ class Stopping(Protocol):
         """(K, 2) base centre at the samples while braking from ``state`` to rest (K >= 0)."""
         ...
 
+    def reach(self, state: BaseState, dt_s: float) -> float:
+        """A bound on how far from ``state`` that path goes: ``s^2 / 2b + s dt``."""
+        ...
+
 
 @dataclass(frozen=True)
 class HolonomicStopping:
@@ -88,6 +101,10 @@ class HolonomicStopping:
 
     def velocity(self, state: BaseState, dt_s: float) -> Array:
         return self.braked(np.asarray(state.vel_mps, float), dt_s)
+
+    def reach(self, state: BaseState, dt_s: float) -> float:
+        speed = float(np.hypot(*state.vel_mps))
+        return speed**2 / (2.0 * self.brake_mps2) + speed * dt_s
 
     def path(self, state: BaseState, dt_s: float) -> Array:
         p, v, out = state.position, np.asarray(state.vel_mps, float), []
@@ -113,6 +130,10 @@ class UnicycleStopping:
         dv, dw = self.a_max_mps2 * dt_s, self.alpha_max_radps2 * dt_s
         return float(np.sign(v) * max(abs(v) - dv, 0.0)), float(np.sign(w) * max(abs(w) - dw, 0.0))
 
+    def reach(self, state: BaseState, dt_s: float) -> float:
+        speed = abs(state.v_mps)
+        return speed**2 / (2.0 * self.a_max_mps2) + speed * dt_s
+
     def velocity(self, state: BaseState, dt_s: float) -> Array:
         M, _ = look_ahead_map(state.theta_rad, self.lookahead_m)
         return np.asarray(M @ np.array(self.inputs(state.v_mps, state.omega_radps, dt_s)))
@@ -134,11 +155,12 @@ class SafetyBody:
     """One robot for one sampling time of the safety layer.
 
     Attributes:
-        point_m: (2,) the controlled point ``P``.
+        point_m: (2,) where the barrier rows measure gaps from: the base centre.
         velocity_mps: (2,) ``P``'s present velocity.
         nominal_mps: (2,) ``P``'s velocity over the step under the nominal command.
-        radius_m: the disc around ``P`` that covers the robot's footprint.
-        drift_m: how far ``P`` can stray from the segment ``P -> P + u dt`` over the step.
+        radius_m: the disc around ``point_m`` that covers the robot's footprint.
+        drift_m: how far the footprint's centre can stray from the segment
+            ``point_m -> point_m + u dt`` over the step.
         jump_mps: how far ``P``'s velocity can turn away from ``u`` by the next step's start.
         bounds: ``(G, h)``, the velocities the drive can realise: ``G u <= h``.
         brake_mps2: the deceleration ``P`` can always achieve, in any direction.
@@ -169,6 +191,10 @@ class SafetyBody:
     def braking(self, dt_s: float) -> Array:
         """``u`` of the first step of the drive's backup policy (braking at its limit)."""
         return self.stopping.velocity(self.state, dt_s)
+
+    def stop_reach_m(self, dt_s: float) -> float:
+        """How far from where it stands the base goes if it brakes from now on, at most."""
+        return self.stopping.reach(self.state, dt_s)
 
 
 def inscribed_polygon(
@@ -250,20 +276,21 @@ def unicycle_body(
     priority: int,
     realise_inputs: Callable[[Array], Command],
 ) -> SafetyBody:
-    """A differential-drive or skid-steer base at its look-ahead point ``P = p + l e``."""
+    """A differential-drive or skid-steer base, controlled at its look-ahead point
+    ``P = p + l e``, its gaps measured from its footprint."""
     M, M_inv = look_ahead_map(state.theta_rad, lookahead_m)
     B, c = unicycle_input_bounds(model, state.v_mps, state.omega_radps, dt_s)
     # The largest speed and turn rate this step can reach bound the arc's drift.
     v_top = min(model.v_max_mps, abs(state.v_mps) + model.a_max_mps2 * dt_s)
     w_top = min(model.omega_max_radps, abs(state.omega_radps) + model.alpha_max_radps2 * dt_s)
     w_max = model.omega_max_radps
-    e = M[:, 0]
     return SafetyBody(
-        point_m=state.position + lookahead_m * e,
+        point_m=state.position,
         velocity_mps=M @ np.array([state.v_mps, state.omega_radps]),
         nominal_mps=M @ np.array([nominal.v_mps, nominal.omega_radps]),
-        radius_m=model.radius_m + lookahead_m,
-        drift_m=0.5 * (v_top * w_top + lookahead_m * w_top**2) * dt_s**2,
+        radius_m=model.radius_m,
+        drift_m=0.5 * (v_top * w_top + lookahead_m * w_top**2) * dt_s**2
+        + lookahead_m * w_top * dt_s,
         jump_mps=float(np.hypot(v_top, lookahead_m * w_top)) * w_top * dt_s,
         bounds=(B @ M_inv, c),
         brake_mps2=min(model.a_max_mps2, lookahead_m * model.alpha_max_radps2),

@@ -34,11 +34,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 from qpcoord.geometry import Array
 from qpcoord.motion.command import Command
 from qpcoord.safety.bodies import SafetyBody
-from qpcoord.world.clearance import Geometry, obstacle_clearance, pair_clearance
+from qpcoord.world.clearance import Geometry, listed_pair_clearance, obstacle_clearance
 from qpcoord.world.static import StaticWorld
 
 
@@ -66,13 +67,28 @@ def padded(paths: Sequence[Array]) -> Array:
     return out
 
 
-def clearances(paths: Sequence[Array], geometry: Geometry) -> tuple[Array, Array]:
-    """Smallest continuous clearance of every pair (R, R; ``inf`` on the diagonal) and of every
-    robot from the static world (R,) along the paths."""
+def candidate_pairs(paths: Sequence[Array], stop_reach_m: Array, footprints_m: Array,
+                    margin_m: float) -> tuple[Array, Array]:  # fmt: skip
+    """Pairs whose paths could come within the margin: each robot's paths (the candidate and the
+    braking one, which stays within ``stop_reach_m``) lie in a disc around where it stands."""
+    start = np.array([p[0] for p in paths])
+    extent = np.array([float(np.linalg.norm(p - p[0], axis=1).max()) for p in paths])
+    reach = np.maximum(extent, stop_reach_m) + footprints_m
+    radius = 2.0 * float(reach.max()) + margin_m
+    pairs = cKDTree(start).query_pairs(radius, output_type="ndarray").reshape(-1, 2)
+    i, j = pairs[:, 0], pairs[:, 1]
+    near = np.linalg.norm(start[i] - start[j], axis=1) < reach[i] + reach[j] + margin_m
+    return i[near], j[near]
+
+
+def clearances(paths: Sequence[Array], geometry: Geometry, i: Array, j: Array
+               ) -> tuple[Array, Array]:  # fmt: skip
+    """Smallest continuous clearance along the paths of the pairs ``(i, j)`` (K,) and of every
+    robot from the static world (R,)."""
     positions = padded(paths)
     if positions.shape[0] < 2:
         positions = np.concatenate([positions, positions])
-    pairs = pair_clearance(positions, geometry.radii_m).min(axis=0)
+    pairs = listed_pair_clearance(positions, geometry.radii_m, i, j).min(axis=0)
     static = obstacle_clearance(positions, geometry).min(axis=(0, 2))
     return pairs, static
 
@@ -84,21 +100,23 @@ def shield(bodies: Sequence[SafetyBody], commands: Sequence[Command], world: Sta
     out = list(commands)
     if n == 0:
         return ShieldOutcome(out, np.zeros(0, bool))
-    geometry = Geometry.of(world, np.array([b.footprint_m for b in bodies]))
+    footprints = np.array([b.footprint_m for b in bodies])
+    geometry = Geometry.of(world, footprints)
     paths = [trajectory(b, c, dt_s) for b, c in zip(bodies, commands, strict=True)]
+    i, j = candidate_pairs(paths, np.array([b.stop_reach_m(dt_s) for b in bodies]),
+                           footprints, margin_m)  # fmt: skip
     braking: NDArray[np.bool_] = np.zeros(n, bool)
     priority = np.array([b.priority for b in bodies])
     for _ in range(n + 1):
-        pairs, static = clearances(paths, geometry)
-        open_pair = (pairs < margin_m) & ~(braking[:, None] & braking[None, :])
+        pairs, static = clearances(paths, geometry, i, j)
+        open_pair = (pairs < margin_m) & ~(braking[i] & braking[j])
         add = (static < margin_m) & ~braking
-        for i, j in zip(*np.nonzero(np.triu(open_pair, 1)), strict=True):
-            if braking[i] or braking[j]:
-                add[j if braking[i] else i] = True
+        for a, b in zip(i[open_pair], j[open_pair], strict=True):
+            if braking[a] or braking[b]:
+                add[b if braking[a] else a] = True
             else:
                 # The lower robot yields first (larger number; the later one on a tie).
-                lower = j if (priority[j], j) > (priority[i], i) else i
-                add[lower] = True
+                add[b if (priority[b], b) > (priority[a], a) else a] = True
         add &= ~braking
         if not add.any():
             break

@@ -54,6 +54,12 @@ def pair_clearance(positions: Array, radii_m: Array) -> Array:
     return np.asarray(gap)
 
 
+def listed_pair_clearance(positions: Array, radii_m: Array, i: Array, j: Array) -> Array:
+    """Continuous clearance per interval of the listed pairs ``(i[k], j[k])``: (T-1, K)."""
+    rel = positions[:, i] - positions[:, j]
+    return np.asarray(min_norm_on_segment(rel[:-1], rel[1:]) - radii_m[i] - radii_m[j])
+
+
 def obstacle_clearance(positions: Array, geometry: Geometry) -> Array:
     """Continuous clearance per interval, robot and static obstacle (walls last): (T-1, R, K)."""
     T, R, _ = positions.shape

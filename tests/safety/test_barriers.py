@@ -108,20 +108,25 @@ def test_the_look_ahead_map_matches_finite_differences(theta: float) -> None:
     np.testing.assert_allclose(M_inv @ M, np.eye(2), atol=1e-12)
 
 
-def test_the_curvature_allowance_covers_the_arc_of_a_step() -> None:
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_the_drift_allowance_covers_the_footprint_over_a_step(direction: float) -> None:
+    """The axle centre, moving on the step's arc, stays within the drift of the segment
+    ``c + u t`` the rows reason about (``u`` the look-ahead point's velocity); driving in
+    reverse the arc and the turning offset add up, so the bound is tight there."""
     model = CATALOG["scout2"]
-    state = BaseState(0.0, 0.0, 0.3, v_mps=model.v_max_mps, omega_radps=model.omega_max_radps)
+    v, w = direction * model.v_max_mps, model.omega_max_radps
+    state = BaseState(0.0, 0.0, 0.3, v_mps=v, omega_radps=w)
     body = unicycle_body(model, state, state, DT, 0.15, 1, lambda u: None)  # type: ignore[arg-type,return-value]
     delta = body.drift_m
     u = body.nominal_mps
     worst = 0.0
     for t in np.linspace(0.0, DT, 51):
-        th = 0.3 + model.omega_max_radps * t
-        v, w = model.v_max_mps, model.omega_max_radps
+        th = 0.3 + w * t
         p = np.array([v / w * (np.sin(th) - np.sin(0.3)), -v / w * (np.cos(th) - np.cos(0.3))])
-        P = p + 0.15 * np.array([np.cos(th), np.sin(th)])
-        worst = max(worst, float(np.linalg.norm(P - (body.point_m + u * t))))
-    assert 0.5 * delta < worst <= delta  # tight, and enough
+        worst = max(worst, float(np.linalg.norm(p - (body.point_m + u * t))))
+    assert worst <= delta  # enough
+    if direction < 0:
+        assert worst > 0.8 * delta  # and tight
 
 
 @pytest.mark.parametrize("model", ["scout2", "bullwinkle"])
