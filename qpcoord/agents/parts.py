@@ -10,6 +10,7 @@ base has moved, the joints move along that chord on the executed base.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -120,6 +121,10 @@ class PartsAgent:
 
     def reroute(self, centres: Array, radii_m: Array) -> bool:
         return self.base.reroute(centres, radii_m)
+
+    def shortcut(self, accept: Callable[[Array], bool], slack: float, min_gain_m: float,
+                 centres: Array, radii_m: Array) -> bool:  # fmt: skip
+        return self.base.shortcut(accept, slack, min_gain_m, centres, radii_m)
 
     def sample(self) -> Sample:
         return Sample(self.base.sample().pose, self.arm.state.q[3:].copy(), self._q_on_base())

@@ -18,7 +18,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from functools import partial
+from functools import cached_property, partial
 
 import numpy as np
 
@@ -26,7 +26,7 @@ from qpcoord.agents.fields import planar_field
 from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surroundings
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.chords.forces import ChordParams
-from qpcoord.geometry import Array, closest_on_segments, resample, wrap_angle
+from qpcoord.geometry import Array, closest_on_segments, polyline_length, resample, wrap_angle
 from qpcoord.motion.base import BaseState, HolonomicDrive, UnicycleDrive, unicycle_limits
 from qpcoord.motion.tracked import PASS_RADIUS_TRACKED_M, TrackedBase, rollout
 from qpcoord.planning.guidance import Guidance
@@ -159,6 +159,29 @@ class PlanarAgent(ABC):
         path = Guidance(around, self.model.radius_m).path(self.state.position, self.goal)
         if path.shape[0] <= 2:
             return False  # no detour: nothing to gain from a new chord
+        self.chord = Chord(resample(path, self.method.way_poses + 2), self.chord.modification)
+        return True
+
+    @cached_property
+    def guidance(self) -> Guidance:
+        """Shortest paths among the static obstacles for this robot (built once)."""
+        return Guidance(self.world, self.model.radius_m)
+
+    def shortcut(self, accept: Callable[[Array], bool], slack: float, min_gain_m: float,
+                 centres: Array, radii_m: Array) -> bool:  # fmt: skip
+        here = self.state.position
+        remaining = polyline_length(self.chord.path_from(here))
+        # The straight distance bounds the guidance path from below: most checks end here.
+        if remaining <= (1.0 + slack) * float(np.linalg.norm(self.goal - here)) + min_gain_m:
+            return False
+        guidance = (
+            Guidance(self.world.with_discs(centres, radii_m), self.model.radius_m)
+            if radii_m.size
+            else self.guidance
+        )
+        path = guidance.path(here, self.goal)
+        if remaining <= (1.0 + slack) * polyline_length(path) + min_gain_m or not accept(path):
+            return False
         self.chord = Chord(resample(path, self.method.way_poses + 2), self.chord.modification)
         return True
 

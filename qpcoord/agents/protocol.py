@@ -191,6 +191,15 @@ class Agent(Protocol):
         obstacles and the discs ``centres`` (K, 2), ``radii_m`` (K,); whether it did."""
         ...
 
+    def shortcut(self, accept: Callable[[Array], bool], slack: float, min_gain_m: float,
+                 centres: Array, radii_m: Array) -> bool:  # fmt: skip
+        """Lay its chord along the guidance path from where it stands, around the static
+        obstacles and the discs ``centres``, ``radii_m`` (robots that have settled), if the
+        rest of its chord is longer than that path by more than ``slack`` times it plus
+        ``min_gain_m`` and ``accept(path)``; whether it did. A detour the chord took around
+        robots that have since moved away is given up (:mod:`qpcoord.run.shortcuts`)."""
+        ...
+
     def sample(self) -> Sample:
         """Its state for the recorder."""
         ...

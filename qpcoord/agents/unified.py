@@ -11,6 +11,7 @@ where that plan puts it -- what the unified application asks of a unicycle (pape
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -158,6 +159,11 @@ class UnifiedAgent:
 
     def reroute(self, centres: Array, radii_m: Array) -> bool:
         """A configuration chord keeps its shape: the arm's posture along it is the plan."""
+        return False
+
+    def shortcut(self, accept: Callable[[Array], bool], slack: float, min_gain_m: float,
+                 centres: Array, radii_m: Array) -> bool:  # fmt: skip
+        """A configuration chord keeps its shape (as for :meth:`reroute`)."""
         return False
 
     def _executed_q(self) -> Array:

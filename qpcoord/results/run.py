@@ -27,8 +27,8 @@ RUN_COLUMNS = (
     "scenario", "update", "success", "collisions", "min_clearance_m", "makespan_s",
     "path_ratio_mean", "path_ratio_max", "jerk_mean", "ee_line_dev_max_m", "ee_line_failures",
     "cycle_ms_median", "cycle_ms_p95", "solver_failures", "safety_active_frac", "safety_infeasible",
-    "safety_brakes", "deadlocks_resolved", "priority_swaps", "planner_obstacles_dropped", "wall_s",
-    "error",
+    "safety_brakes", "deadlocks_resolved", "priority_swaps", "shortcuts",
+    "planner_obstacles_dropped", "wall_s", "error",
 )  # fmt: skip
 ROBOT_COLUMNS = (
     "scenario", "update", "robot", "model", "priority", "reached", "time_to_goal_s",
@@ -88,6 +88,7 @@ class RunResult:
     planner_obstacles_dropped: int = 0
     ee_line_failures: int = 0
     priority_swaps: int = 0
+    shortcuts: int = 0
 
     @property
     def steps(self) -> int:
@@ -132,6 +133,7 @@ class RunResult:
             if self.deadlocks_resolved is None
             else int(self.deadlocks_resolved.sum()),
             "priority_swaps": self.priority_swaps,
+            "shortcuts": self.shortcuts,
             "planner_obstacles_dropped": self.planner_obstacles_dropped,
             "wall_s": self.wall_s,
             "error": "",

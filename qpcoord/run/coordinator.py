@@ -32,6 +32,7 @@ from qpcoord.results.run import RunResult
 from qpcoord.run.deadlocks import DeadlockMonitor, DeadlockSettings
 from qpcoord.run.neighbours import NeighbourIndex, Snapshot
 from qpcoord.run.recorder import Recorder, RunCounts
+from qpcoord.run.shortcuts import ShortcutMonitor
 from qpcoord.safety.filter import SafetyFilter, SafetySettings
 from qpcoord.scenario.schema import Scenario
 from qpcoord.world.static import StaticWorld
@@ -72,6 +73,7 @@ def solve(
         if m.deadlock_window > 0
         else None
     )
+    shortcuts = ShortcutMonitor(len(agents), dt) if m.deadlock_window > 0 else None
     recorder = Recorder(agents)
     recorder.record(0.0)
     recorder.snapshot(0.0)
@@ -110,6 +112,8 @@ def solve(
         recorder.record(step * dt)
         if deadlocks is not None:
             deadlocks.check(step * dt, agents, dt)
+        if shortcuts is not None:
+            shortcuts.check(step, agents)
         done = all(a.settled(dt) for a in agents)
         if step % m.snapshot_every == 0 or done:
             recorder.snapshot(step * dt)
@@ -119,4 +123,5 @@ def solve(
     resolved = None if deadlocks is None else deadlocks.resolved
     counts.planner_obstacles_dropped = planners.dropped
     counts.priority_swaps = 0 if deadlocks is None else deadlocks.swaps
+    counts.shortcuts = 0 if shortcuts is None else int(shortcuts.taken.sum())
     return recorder.result(scenario, update, world, counts, wall_s, safety, resolved)

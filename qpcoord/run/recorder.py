@@ -28,6 +28,7 @@ class RunCounts:
     ee_line_failures: int = 0
     planner_obstacles_dropped: int = 0
     priority_swaps: int = 0
+    shortcuts: int = 0
 
 
 @dataclass
@@ -125,4 +126,5 @@ class Recorder:
             planner_obstacles_dropped=counts.planner_obstacles_dropped,
             ee_line_failures=counts.ee_line_failures,
             priority_swaps=counts.priority_swaps,
+            shortcuts=counts.shortcuts,
         )
