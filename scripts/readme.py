@@ -137,23 +137,33 @@ def safety_activity(res: Results) -> str:
     def frac(scenario: str) -> list[float]:
         return [float(res.run(scenario, u)["safety_active_frac"]) for u in ("force", "qp")]
 
+    figures = {"fig5-no-priority": "5", "fig6-priority": "6", "fig7-basic": "7",
+               "fig8-first": "8", "fig9-second": "9", "fig10-task-consistent": "10",
+               "fig11-parts": "11", "fig11-unified": "11"}  # fmt: skip
     quiet = ("fig10-task-consistent", "fig11-parts", "fig11-unified")
     claim(all(v == 0 for s in quiet for v in frac(s)), "the layer never acts in figs. 10, 11")
-    light = [v for s in ("fig5-no-priority", "fig6-priority", "fig7-basic", "fig9-second")
-             for v in frac(s)]  # fmt: skip
     fig8 = frac("fig8-first")
-    claim(max(light) < min(fig8), "fig. 8 is where the layer acts most")
+    others = [v for s in figures if s != "fig8-first" for v in frac(s)]
+    claim(max(others) < min(fig8), "fig. 8 is where the layer acts most")
+    idle = sorted({figures[s] for s in figures if max(frac(s)) == 0}, key=int)
+    busy = [s for s in figures if s != "fig8-first" and max(frac(s)) > 0]
+    light = [v for s in busy for v in frac(s)]
+    some = (
+        f", acts on {100 * min(light):.2f}-{100 * max(light):.2f}% of robot-steps in figs. "
+        f"{', '.join(figures[s] for s in busy)}"
+        if busy
+        else ""
+    )
     dropped = sum(int(r["planner_obstacles_dropped"] or 0) for r in res.runs)
+    brakes = sum(int(r["safety_brakes"] or 0) for r in res.runs)
     paper = [r for r in res.runs if r["scenario"].startswith("fig")]
     families = [r for r in res.runs if not r["scenario"].startswith("fig")]
     return f"""\
-**What the safety layer does here.** It never acts in figs. 10 and 11, acts on \
-{100 * min(light):.2f}-{100 * max(light):.2f}% of
-robot-steps in figs. 5, 6, 7 and 9 and on {100 * min(fig8):.1f}-{100 * max(fig8):.1f}% in fig. 8, \
-where the Scout passes
-PeopleBot closely: a unicycle's look-ahead disc is 0.15 m larger than its body, so the layer slows
-PeopleBot there. None of the {len(paper)} paper runs and {len(families)} family runs has a
-contact; the level planner left {dropped} obstacles within reach out of its solves."""
+**What the safety layer does here.** It never acts in figs. {", ".join(idle)}{some} and acts \
+on {100 * min(fig8):.1f}-{100 * max(fig8):.1f}% of robot-steps in fig. 8, where the Scout passes
+PeopleBot closely; its shield made {brakes} robot-steps brake in all {len(res.runs)} runs. None of
+the {len(paper)} paper runs and {len(families)} family runs has a contact; the level planner left
+{dropped} obstacles within reach out of its solves."""
 
 
 BLOCKS: dict[str, Callable[[Results], str]] = {
