@@ -107,14 +107,17 @@ class HolonomicStopping:
         return speed**2 / (2.0 * self.brake_mps2) + speed * dt_s
 
     def path(self, state: BaseState, dt_s: float) -> Array:
-        p, v, out = state.position, np.asarray(state.vel_mps, float), []
-        for _ in range(MAX_STOP_STEPS):
-            v = self.braked(v, dt_s)
-            if not v.any():
-                break
-            p = p + v * dt_s
-            out.append(p)
-        return np.array(out).reshape(-1, 2)
+        # In closed form: the speed drops by b dt per step while it stays above zero,
+        # s_k = s - k b dt for k < s / (b dt), along the velocity's direction.
+        vel = np.asarray(state.vel_mps, float)
+        speed, step = float(np.linalg.norm(vel)), self.brake_mps2 * dt_s
+        if speed <= step:
+            return np.zeros((0, 2))
+        k = np.arange(1, min(int(np.ceil(speed / step)), MAX_STOP_STEPS + 1))
+        speeds = speed - k * step
+        speeds = speeds[speeds > 0.0]
+        travelled = np.cumsum(speeds) * dt_s
+        return np.asarray(state.position + travelled[:, None] * (vel / speed))
 
 
 @dataclass(frozen=True)
