@@ -72,15 +72,20 @@ class ShortcutMonitor:
 
     def check(self, step: int, agents: Sequence[Agent]) -> None:
         """After a sampling time: the robots whose turn it is try a shortcut."""
+        due = [i for i in range(len(agents))
+               if (step + i) % self._every == 0 and step >= self._not_before[i]]  # fmt: skip
+        if not due:
+            return
         settled = np.array([a.settled(self.dt_s) for a in agents])
         positions = np.array([a.state.position for a in agents])
         radii = np.array([a.model.radius_m for a in agents])
-        for i, a in enumerate(agents):
-            if (step + i) % self._every or settled[i] or step < self._not_before[i]:
+        s = self.settings
+        for i in due:
+            if settled[i]:
                 continue
             accept = partial(self.clear, i=i, agents=agents, settled=settled)
-            s = self.settings
-            if a.shortcut(accept, s.slack, s.min_gain_m, positions[settled], radii[settled]):
+            if agents[i].shortcut(accept, s.slack, s.min_gain_m, positions[settled],
+                                  radii[settled]):  # fmt: skip
                 self._not_before[i] = step + self._every * 2 ** int(self.taken[i])
                 self.taken[i] += 1
 
