@@ -21,7 +21,8 @@ the ``cp_`` prefix (``base``, ``ee``, ``upper_arm``, ...); points not named take
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -32,9 +33,12 @@ from qpcoord.chords.chord import Chord, Modification
 from qpcoord.errors import UnsupportedError
 from qpcoord.geometry import Array, closest_on_segments
 from qpcoord.motion.arm import ArmState, ManipulatorDrive
+from qpcoord.motion.command import Command
 from qpcoord.motion.plan import JointPlan
 from qpcoord.robots.manipulator import CONTROL_POINT_PREFIX, END_EFFECTOR, Manipulator
 from qpcoord.robots.model import RobotModel
+from qpcoord.safety.arm import arm_body, with_arm
+from qpcoord.safety.bodies import SafetyBody
 from qpcoord.scenario.schema import Method, Pose, Robot
 from qpcoord.updates.protocol import ArmChordUpdate, LineConstraint, UpdateReport
 from qpcoord.updates.registry import ArmOptions, make_arm_update
@@ -113,6 +117,19 @@ class ArmPart:
         """The planar footprint of every control point along ``chord``, and their top radius."""
         points = control_point_paths(self.arm, chord.poses)[:, :, :2].reshape(-1, 2)
         return points, max(c.radius_m for c in self.arm.control_points)
+
+    def hold(self, command: Command) -> Command:
+        """``command`` with the arm's joints held where they are (the shield's backup)."""
+        return replace(command, joints=self.state.q[3:].copy(), rate=0.0)
+
+    def safety(self, body: SafetyBody, command: Command,
+               hold: Callable[[Command], Command] | None = None) -> SafetyBody:  # fmt: skip
+        """The base's ``body`` carrying this arm, whose joints move as ``command`` says;
+        ``hold`` is its backup (default :meth:`hold`)."""
+        assert command.joints is not None, "a manipulator's command carries its joints"
+        arm = arm_body(self.arm, self.state.q[3:], command.joints, command.rate,
+                       hold or self.hold)  # fmt: skip
+        return with_arm(body, arm)
 
     def field(self, near: Surroundings) -> ObstacleField3D:
         """The 3-D obstacles: the robots of ``near`` as cylinders, static ones, walls."""

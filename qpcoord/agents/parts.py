@@ -11,7 +11,7 @@ base has moved, the joints move along that chord on the executed base.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -19,13 +19,13 @@ from qpcoord.agents.arm import ArmPart, make_arm_part
 from qpcoord.agents.planar import PlanarAgent, make_planar
 from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surroundings
 from qpcoord.chords.chord import Chord, Modification
-from qpcoord.geometry import Array
+from qpcoord.geometry import Array, wrap_angle
 from qpcoord.motion.arm import ArmState
 from qpcoord.motion.base import BaseState
 from qpcoord.planning.levels import PlanningRobot
 from qpcoord.robots.manipulator import manipulator_for
 from qpcoord.robots.model import RobotModel
-from qpcoord.safety.bodies import SafetyBody
+from qpcoord.safety.bodies import HolonomicStopping, SafetyBody
 from qpcoord.scenario.schema import Method, Robot
 from qpcoord.updates.protocol import UpdateReport
 from qpcoord.world.static import StaticWorld
@@ -103,17 +103,37 @@ class PartsAgent:
         return self.base.plan_request(horizon)
 
     def command(self, t_s: float, dt_s: float) -> Command:
-        return self.base.command(t_s, dt_s)
-
-    def safety_body(self, command: Command, dt_s: float, lookahead_m: float) -> SafetyBody:
-        return self.base.safety_body(command, dt_s, lookahead_m)
-
-    def apply(self, command: Command, t_s: float, dt_s: float) -> None:
-        self.base.apply(command, t_s, dt_s)
+        # The joints' step along the arm chord does not depend on where the base goes (the
+        # chord's base coordinates are the base's, so only the joints set the segment times).
         q_now = self._q_on_base()
         path = self._arm_chord().path_from(q_now)
         path[:, :3] = q_now[:3]
-        self.arm.state = self.arm.drive.step(ArmState(q_now, self.arm.state.rate), path, dt_s)
+        moved = self.arm.drive.step(ArmState(q_now, self.arm.state.rate), path, dt_s)
+        return replace(self.base.command(t_s, dt_s), joints=moved.q[3:], rate=moved.rate)
+
+    def safety_body(self, command: Command, dt_s: float, lookahead_m: float) -> SafetyBody:
+        body = self.base.safety_body(command, dt_s, lookahead_m)
+        if not isinstance(body.stopping, HolonomicStopping):
+            return self.arm.safety(body, command)
+        # A holonomic base turns toward its goal heading within its turn acceleration: its
+        # backup also brakes the turn (the arm turns with it), at that acceleration.
+        alpha, state = self.model.alpha_max_radps2, self.base.state
+        stopping = replace(body.stopping, turn_brake_radps2=alpha)
+        w = float(np.sign(state.omega_radps) * max(abs(state.omega_radps) - alpha * dt_s, 0.0))
+        heading = float(wrap_angle(state.theta_rad + w * dt_s))
+
+        def hold(braked: Command) -> Command:
+            turned = replace(braked.state, theta_rad=heading, omega_radps=w)
+            return self.arm.hold(replace(braked, state=turned))
+
+        return self.arm.safety(replace(body, stopping=stopping), command, hold)
+
+    def apply(self, command: Command, t_s: float, dt_s: float) -> None:
+        assert command.joints is not None, "a manipulator's command carries its joints"
+        self.base.apply(command, t_s, dt_s)
+        s = self.base.state
+        q = np.concatenate([[s.x_m, s.y_m, s.theta_rad], command.joints])
+        self.arm.state = ArmState(q, command.rate)
         self.arm.track_deviation(self.arm.state.q)
 
     def settled(self, dt_s: float) -> bool:

@@ -48,6 +48,11 @@ def base_state_after(old: Array, q: Array, dt_s: float) -> BaseState:
     )  # fmt: skip
 
 
+def configured(old: Array, q: Array, rate: float, dt_s: float) -> Command:
+    """The command that takes a manipulator's configuration from ``old`` to ``q``."""
+    return Command(base_state_after(old, q, dt_s), q, rate, joints=q[3:].copy())
+
+
 @dataclass
 class UnifiedAgent:
     """A manipulator planned as one configuration-space chord."""
@@ -110,15 +115,26 @@ class UnifiedAgent:
 
     def command(self, t_s: float, dt_s: float) -> Command:
         if self.base is not None:
-            return Command(self.base.step(self.state, t_s, dt_s))
+            assert self.arm.joint_plan is not None
+            planned = self.arm.joint_plan.at(t_s + dt_s)
+            joints = self._toward(planned.q[3:], dt_s)
+            return Command(self.base.step(self.state, t_s, dt_s), rate=planned.rate, joints=joints)
         self._path = self.chord.path_from(self.arm.state.q)
         moved = self.arm.drive.step(self.arm.state, self._path, dt_s)
-        return Command(base_state_after(self.arm.state.q, moved.q, dt_s), moved.q, moved.rate)
+        return configured(self.arm.state.q, moved.q, moved.rate, dt_s)
+
+    def _toward(self, joints: Array, dt_s: float) -> Array:
+        """The joints moved toward ``joints`` within their speed bound (the plan's own steps
+        are; after the shield held the arm, the plan is ahead of it)."""
+        now = self.arm.state.q[3:]
+        bound = self.model.arm_speed_max_radps * dt_s * (1.0 + 1e-9)
+        return np.asarray(now + np.clip(joints - now, -bound, bound))
 
     def safety_body(self, command: Command, dt_s: float, lookahead_m: float) -> SafetyBody:
         if self.base is not None:
-            return tracked_body(self.model, self.base, self.state, command, dt_s, lookahead_m,
+            body = tracked_body(self.model, self.base, self.state, command, dt_s, lookahead_m,
                                 self.priority)  # fmt: skip
+            return self.arm.safety(body, command)
         old, q = self.arm.state.q, command.q
         assert q is not None
 
@@ -126,9 +142,16 @@ class UnifiedAgent:
             # The base takes the safe velocity; yaw and joints move as planned.
             moved = q.copy()
             moved[:2] = old[:2] + u * dt_s
-            return Command(base_state_after(old, moved, dt_s), moved, command.rate)
+            return configured(old, moved, command.rate, dt_s)
 
-        return holonomic_body(self.model, self.state, command.state, dt_s, self.priority, realise)
+        def hold(braked: Command) -> Command:
+            # The drive can stop the yaw and the joints at once: they stay, the base brakes.
+            assert braked.q is not None
+            held = np.concatenate([braked.q[:2], old[2:]])
+            return configured(old, held, 0.0, dt_s)
+
+        body = holonomic_body(self.model, self.state, command.state, dt_s, self.priority, realise)
+        return self.arm.safety(body, command, hold)
 
     def apply(self, command: Command, t_s: float, dt_s: float) -> None:
         arm, old = self.arm, self.arm.state.q
@@ -138,11 +161,11 @@ class UnifiedAgent:
             arm.state = ArmState(command.q, command.rate)
             error = distance_to_polyline(command.q[:2], self._path[:, :2])
         else:
-            assert arm.joint_plan is not None
+            assert arm.joint_plan is not None and command.joints is not None
             planned = arm.joint_plan.at(t_s + dt_s)
             yaw = old[2] + float(wrap_angle(self.state.theta_rad - old[2]))
-            q = np.concatenate([[self.state.x_m, self.state.y_m, yaw], planned.q[3:]])
-            arm.state = ArmState(q, planned.rate)
+            q = np.concatenate([[self.state.x_m, self.state.y_m, yaw], command.joints])
+            arm.state = ArmState(q, command.rate)
             arm.planned_q = planned.q
             gap = float(np.linalg.norm(arm.ee_position(q) - arm.ee_position(planned.q)))
             arm.ee_plan_dev_max_m = max(arm.ee_plan_dev_max_m, gap)

@@ -82,6 +82,32 @@ class Manipulator:
         pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
         return np.array([self.data.oMf[f].translation for f in self._frames])
 
+    def levers(self) -> Array:
+        r"""Bounds ``l_ik >= |d p_i / d q_k|`` valid in every configuration: (C, n).
+
+        A slide moves the points after it at unit speed; a hinge ``k`` moves point ``i`` at
+        ``|omega x (p_i - o_k)| <= |p_i - o_k|``, and the distance from the hinge's origin to the
+        point is at most the sum of the offsets between them along the chain (each joint
+        placement, the site's placement, and the full travel of any slide in between). Zero
+        where the point does not hang from the joint.
+        """
+        m = self.model
+        out = np.zeros((len(self._frames), self.dof))
+        slide_travel = np.maximum(np.abs(self.lower), np.abs(self.upper))
+        for i, f in enumerate(self._frames):
+            frame = m.frames[f]
+            reach = float(np.linalg.norm(frame.placement.translation))
+            j = int(frame.parentJoint)
+            while j > 0:
+                idx = m.joints[j].idx_q
+                slide = m.joints[j].shortname().startswith("JointModelP")
+                out[i, idx] = 1.0 if slide else reach
+                reach += float(np.linalg.norm(m.jointPlacements[j].translation))
+                if slide:
+                    reach += float(slide_travel[idx])
+                j = int(m.parents[j])
+        return out
+
     def jacobians(self, q: Array) -> Array:
         """``d p_i / d q`` of every control point: (C, 3, n)."""
         q = np.asarray(q, dtype=float)

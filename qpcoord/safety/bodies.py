@@ -56,7 +56,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -64,6 +64,9 @@ from qpcoord.geometry import Array
 from qpcoord.motion.base import BaseState, arc_step
 from qpcoord.motion.command import Command
 from qpcoord.robots.model import Drive, RobotModel
+
+if TYPE_CHECKING:
+    from qpcoord.safety.arm import ArmBody
 
 #: Sides of the polygons that stand in for a holonomic base's speed and acceleration discs.
 POLYGON_SIDES = 16
@@ -86,12 +89,20 @@ class Stopping(Protocol):
         """A bound on how far from ``state`` that path goes: ``s^2 / 2b + s dt``."""
         ...
 
+    def poses(self, state: BaseState, dt_s: float) -> Array:
+        """(K, 3) base poses ``(x, y, theta)`` at the samples until position and heading rest
+        (a manipulator's arm turns with the heading); the positions are :meth:`path`'s, held
+        once it ends."""
+        ...
+
 
 @dataclass(frozen=True)
 class HolonomicStopping:
-    """A holonomic base slowing along its velocity by ``brake_mps2``."""
+    """A holonomic base slowing along its velocity by ``brake_mps2``, and its turn rate by
+    ``turn_brake_radps2`` (``inf``: a drive that stops turning at once)."""
 
     brake_mps2: float
+    turn_brake_radps2: float = np.inf
 
     def braked(self, vel: Array, dt_s: float) -> Array:
         speed = float(np.linalg.norm(vel))
@@ -119,6 +130,20 @@ class HolonomicStopping:
         travelled = np.cumsum(speeds) * dt_s
         return np.asarray(state.position + travelled[:, None] * (vel / speed))
 
+    def poses(self, state: BaseState, dt_s: float) -> Array:
+        path = self.path(state, dt_s)
+        w, step = state.omega_radps, self.turn_brake_radps2 * dt_s
+        k = np.arange(1, int(np.ceil(abs(w) / step)) if np.isfinite(step) and step > 0 else 1)
+        rates = np.sign(w) * (abs(w) - k * step)
+        headings = state.theta_rad + np.cumsum(rates[np.abs(rates) > 0.0]) * dt_s
+        K = max(path.shape[0], headings.shape[0])
+        out = np.empty((K, 3))
+        out[:, :2] = path[-1] if path.shape[0] else state.position
+        out[: path.shape[0], :2] = path
+        out[:, 2] = headings[-1] if headings.shape[0] else state.theta_rad
+        out[: headings.shape[0], 2] = headings
+        return out
+
 
 @dataclass(frozen=True)
 class UnicycleStopping:
@@ -142,6 +167,9 @@ class UnicycleStopping:
         return np.asarray(M @ np.array(self.inputs(state.v_mps, state.omega_radps, dt_s)))
 
     def path(self, state: BaseState, dt_s: float) -> Array:
+        return self.poses(state, dt_s)[:, :2]
+
+    def poses(self, state: BaseState, dt_s: float) -> Array:
         x, y, th, v, w = state.x_m, state.y_m, state.theta_rad, state.v_mps, state.omega_radps
         out = []
         for _ in range(MAX_STOP_STEPS):
@@ -149,8 +177,8 @@ class UnicycleStopping:
             if v == 0.0 and w == 0.0:
                 break
             x, y, th = arc_step(x, y, th, v, w, dt_s)
-            out.append((x, y))
-        return np.array(out, float).reshape(-1, 2)
+            out.append((x, y, th))
+        return np.array(out, float).reshape(-1, 3)
 
 
 @dataclass(frozen=True)
@@ -174,6 +202,8 @@ class SafetyBody:
         footprint_m: the radius of the base's footprint around its centre, as the metrics
             measure it, plus what the motion between samples can add (a unicycle's arc).
         stopping: the drive's backup policy.
+        height_m: the height of the robot's cylinder (what another robot's arm keeps clear of).
+        arm: a manipulator's arm, which the shield keeps clear too (:mod:`qpcoord.safety.arm`).
     """
 
     point_m: Array
@@ -190,10 +220,17 @@ class SafetyBody:
     state: BaseState
     footprint_m: float
     stopping: Stopping
+    height_m: float = np.inf
+    arm: ArmBody | None = None
 
     def braking(self, dt_s: float) -> Array:
         """``u`` of the first step of the drive's backup policy (braking at its limit)."""
         return self.stopping.velocity(self.state, dt_s)
+
+    def brake(self, dt_s: float) -> Command:
+        """The command of the backup policy's first step: the base brakes, an arm holds."""
+        command = self.realise(self.braking(dt_s))
+        return command if self.arm is None else self.arm.hold(command)
 
     def stop_reach_m(self, dt_s: float) -> float:
         """How far from where it stands the base goes if it brakes from now on, at most."""
@@ -241,6 +278,7 @@ def holonomic_body(
         state=state,
         footprint_m=model.radius_m,
         stopping=HolonomicStopping(model.a_max_mps2 * float(np.cos(np.pi / POLYGON_SIDES))),
+        height_m=model.height_m,
     )
 
 
@@ -304,4 +342,5 @@ def unicycle_body(
         # The arc between two samples strays at most its sagitta |v w| dt^2 / 8 from the chord.
         footprint_m=model.radius_m + model.v_max_mps * w_max * dt_s**2 / 8.0,
         stopping=UnicycleStopping(model.a_max_mps2, model.alpha_max_radps2, lookahead_m),
+        height_m=model.height_m,
     )

@@ -25,6 +25,11 @@ robots, or a braking robot and an obstacle, were certified clear then and stay s
 other pair is checked now. By induction from the start (robots at rest, their trajectories
 points), every executed step is part of a certified trajectory: no contact, in continuous time,
 with any command the layer upstream produces -- nominal, QP solution or fallback.
+
+**Arms.** A manipulator's trajectory includes its arm's control points (its backup policy holds
+the joints while the base brakes); they are checked against the other robots' cylinders and the
+static world in 3-D, in continuous time, by :mod:`qpcoord.safety.arm`, and a conflict there is
+settled like a conflict of bases.
 """
 
 from __future__ import annotations
@@ -38,6 +43,12 @@ from scipy.spatial import cKDTree
 
 from qpcoord.geometry import Array
 from qpcoord.motion.command import Command
+from qpcoord.safety.arm import (
+    ArmTrajectory,
+    arm_trajectory,
+    clearance_from_robot,
+    clearance_from_world,
+)
 from qpcoord.safety.bodies import SafetyBody
 from qpcoord.world.clearance import Geometry, listed_pair_clearance, obstacle_clearance
 from qpcoord.world.static import StaticWorld
@@ -93,25 +104,55 @@ def clearances(paths: Sequence[Array], geometry: Geometry, i: Array, j: Array
     return pairs, static
 
 
+def arm_partners(arms: Sequence[int], i: Array, j: Array) -> tuple[Array, Array]:
+    """Pairs ``(a, b)``: every manipulator ``a`` with each robot ``b`` it is a candidate pair of."""
+    ai: list[int] = []
+    aj: list[int] = []
+    for a in arms:
+        partners = np.concatenate([j[i == a], i[j == a]])
+        ai += [a] * partners.size
+        aj += [int(b) for b in partners]
+    return np.array(ai, int), np.array(aj, int)
+
+
 def shield(bodies: Sequence[SafetyBody], commands: Sequence[Command], world: StaticWorld,
            dt_s: float, margin_m: float) -> ShieldOutcome:  # fmt: skip
-    """The commands with every conflicting robot braking instead (module docstring)."""
+    """The commands with every conflicting robot braking instead (module docstring); a
+    manipulator's arm is checked along with its base (:mod:`qpcoord.safety.arm`)."""
     n = len(bodies)
     out = list(commands)
     if n == 0:
         return ShieldOutcome(out, np.zeros(0, bool))
     footprints = np.array([b.footprint_m for b in bodies])
+    extents = np.array([max(b.footprint_m, b.arm.reach_m) if b.arm else b.footprint_m
+                        for b in bodies])  # fmt: skip
     geometry = Geometry.of(world, footprints)
     paths = [trajectory(b, c, dt_s) for b, c in zip(bodies, commands, strict=True)]
     i, j = candidate_pairs(paths, np.array([b.stop_reach_m(dt_s) for b in bodies]),
-                           footprints, margin_m)  # fmt: skip
+                           extents, margin_m)  # fmt: skip
+    arms = [k for k, b in enumerate(bodies) if b.arm is not None]
+    arm_paths: dict[int, ArmTrajectory] = {k: arm_trajectory(bodies[k], out[k], dt_s) for k in arms}
+    ai, aj = arm_partners(arms, i, j)
+    world_3d = world.field_3d() if arms else None
     braking: NDArray[np.bool_] = np.zeros(n, bool)
     priority = np.array([b.priority for b in bodies])
     for _ in range(n + 1):
         pairs, static = clearances(paths, geometry, i, j)
-        open_pair = (pairs < margin_m) & ~(braking[i] & braking[j])
+        arm_pairs = np.array([
+            clearance_from_robot(arm_paths[a], _radii(bodies[a]), paths[b], footprints[b],
+                                 bodies[b].height_m)
+            for a, b in zip(ai, aj, strict=True)
+        ])  # fmt: skip
+        for a in arms:
+            assert world_3d is not None
+            static[a] = min(
+                static[a], clearance_from_world(arm_paths[a], _radii(bodies[a]), world_3d)
+            )
+        pi, pj = np.concatenate([i, ai]), np.concatenate([j, aj])
+        values = np.concatenate([pairs, arm_pairs]) if arm_pairs.size else pairs
+        open_pair = (values < margin_m) & ~(braking[pi] & braking[pj])
         add = (static < margin_m) & ~braking
-        for a, b in zip(i[open_pair], j[open_pair], strict=True):
+        for a, b in zip(pi[open_pair], pj[open_pair], strict=True):
             if braking[a] or braking[b]:
                 add[b if braking[a] else a] = True
             else:
@@ -121,7 +162,14 @@ def shield(bodies: Sequence[SafetyBody], commands: Sequence[Command], world: Sta
         if not add.any():
             break
         for k in map(int, np.flatnonzero(add)):
-            out[k] = bodies[k].realise(bodies[k].braking(dt_s))
+            out[k] = bodies[k].brake(dt_s)
             paths[k] = trajectory(bodies[k], out[k], dt_s)
+            if k in arm_paths:
+                arm_paths[k] = arm_trajectory(bodies[k], out[k], dt_s)
         braking |= add
     return ShieldOutcome(out, braking)
+
+
+def _radii(body: SafetyBody) -> Array:
+    assert body.arm is not None
+    return body.arm.radii_m

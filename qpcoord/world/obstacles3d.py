@@ -100,3 +100,14 @@ class ObstacleField3D:
         if not ds:
             return np.zeros((points.shape[0], 0)), np.zeros((points.shape[0], 0, 3))
         return np.concatenate(ds, axis=1) - radii_m[:, None], np.concatenate(ns, axis=1)
+
+
+def cylinder_clearance(
+    points: Array, radii_m: Array, centres: Array, radius_m: float, height_m: float
+) -> Array:
+    """Clearance of spheres at ``points`` (T, N, 3) of radii ``radii_m`` (N,) from one vertical
+    cylinder whose axis stands at ``centres`` (T, 2) at each sample: (T, N)."""
+    rel = points[..., :2] - centres[:, None, :]
+    rho = np.linalg.norm(rel, axis=-1) - radius_m
+    d, _ = _extruded(rho, unit(rel), points[..., 2], np.asarray(height_m))
+    return np.asarray(d - radii_m[None, :])
