@@ -96,6 +96,26 @@ class Stopping(Protocol):
         ...
 
 
+def braking_paths(positions: Array, velocities: Array, brakes_mps2: Array, dt_s: float
+                  ) -> tuple[Array, Array]:  # fmt: skip
+    """Holonomic bases braking along their velocities, all at once: (K, R, 2) positions at the
+    samples (each held once it rests) and how many samples each moves (R,).
+
+    In closed form: the speed drops by ``b dt`` per step while it stays above zero,
+    ``s_k = s - k b dt`` for ``k < s / (b dt)``, so after ``k`` steps the base has gone
+    ``dt (k s - b dt k (k + 1) / 2)`` along its velocity's direction.
+    """
+    speed = np.linalg.norm(velocities, axis=1)
+    step = brakes_mps2 * dt_s
+    counts = np.where(speed > step, np.ceil(speed / np.where(step > 0, step, 1.0)) - 1, 0)
+    counts = np.minimum(counts, MAX_STOP_STEPS).astype(int)
+    K = int(counts.max()) if counts.size else 0
+    k = np.minimum(np.arange(1, K + 1)[:, None], counts[None, :])
+    travelled = dt_s * (k * speed - step * k * (k + 1) / 2.0)
+    direction = velocities / np.where(speed > 0, speed, 1.0)[:, None]
+    return positions[None] + travelled[..., None] * direction[None], counts
+
+
 @dataclass(frozen=True)
 class HolonomicStopping:
     """A holonomic base slowing along its velocity by ``brake_mps2``, and its turn rate by
@@ -118,17 +138,9 @@ class HolonomicStopping:
         return speed**2 / (2.0 * self.brake_mps2) + speed * dt_s
 
     def path(self, state: BaseState, dt_s: float) -> Array:
-        # In closed form: the speed drops by b dt per step while it stays above zero,
-        # s_k = s - k b dt for k < s / (b dt), along the velocity's direction.
-        vel = np.asarray(state.vel_mps, float)
-        speed, step = float(np.linalg.norm(vel)), self.brake_mps2 * dt_s
-        if speed <= step:
-            return np.zeros((0, 2))
-        k = np.arange(1, min(int(np.ceil(speed / step)), MAX_STOP_STEPS + 1))
-        speeds = speed - k * step
-        speeds = speeds[speeds > 0.0]
-        travelled = np.cumsum(speeds) * dt_s
-        return np.asarray(state.position + travelled[:, None] * (vel / speed))
+        vel = np.asarray(state.vel_mps, float)[None]
+        paths, counts = braking_paths(state.position[None], vel, np.array([self.brake_mps2]), dt_s)
+        return np.asarray(paths[: counts[0], 0])
 
     def poses(self, state: BaseState, dt_s: float) -> Array:
         path = self.path(state, dt_s)
@@ -248,9 +260,13 @@ def inscribed_polygon(
 
 
 def holonomic_bounds(model: RobotModel, velocity: Array, dt_s: float) -> tuple[Array, Array]:
+    """The acceleration polygon around ``velocity`` and those rows of the speed polygon that
+    can cut it: a row ``g^T u <= h`` with ``g^T v + a dt <= h`` holds on the whole acceleration
+    disc, so leaving it out changes nothing but the QP's size."""
     G1, h1 = inscribed_polygon(velocity, model.a_max_mps2 * dt_s)
     G2, h2 = inscribed_polygon(np.zeros(2), model.v_max_mps)
-    return np.vstack([G1, G2]), np.concatenate([h1, h2])
+    cuts = G2 @ velocity + model.a_max_mps2 * dt_s > h2
+    return np.vstack([G1, G2[cuts]]), np.concatenate([h1, h2[cuts]])
 
 
 def holonomic_body(

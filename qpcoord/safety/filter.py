@@ -30,7 +30,9 @@ closing speed ``V`` (times ``reach_factor``, so the pattern changes seldom).
   a pair first). That makes contact impossible in continuous time however the QP fares; the
   rows keep the shield from having to act. Counted per robot in ``braking``.
 * **Solver.** OSQP, set up for a pattern and then only updated while the pattern (robots, input
-  rows, barrier pairs) is the same as the previous step's; status always checked.
+  rows, barrier rows by robot and obstacle) is the same as the previous step's; status always
+  checked. It solves to ``1e-5`` with every row tightened by a backoff above that tolerance, so
+  the solution keeps the true rows (checked to ``1e-6``) without solving to high accuracy.
 """
 
 from __future__ import annotations
@@ -61,14 +63,16 @@ from qpcoord.world.static import StaticWorld
 
 #: A row counts as met within this (m/s).
 ROW_TOLERANCE = 1e-6
+#: The rows OSQP is given are tighter than the true ones by this (m/s): above its tolerance.
+ROW_BACKOFF = 5e-5
 #: A command counts as changed when its velocity moved by more than this (m/s).
 CHANGED_TOLERANCE = 1e-6
 #: Weight of the barrier slacks in the braking fallback, relative to the largest robot weight.
 SLACK_WEIGHT = 1e4
-#: OSQP: tight tolerances, and infeasibility certificates only when they are certain (with
-#: the defaults, OSQP declares well-posed safety QPs "primal infeasible").
+#: OSQP: tolerances below the rows' backoff, and infeasibility certificates only when they are
+#: certain (with the defaults, OSQP declares well-posed safety QPs "primal infeasible").
 OSQP_SETTINGS: dict[str, Any] = {
-    "eps_abs": 1e-7, "eps_rel": 1e-7, "eps_prim_inf": 1e-10, "eps_dual_inf": 1e-10,
+    "eps_abs": 1e-5, "eps_rel": 1e-5, "eps_prim_inf": 1e-10, "eps_dual_inf": 1e-10,
     "max_iter": 20000, "polishing": False, "verbose": False,
 }  # fmt: skip
 
@@ -104,16 +108,19 @@ class SafetySettings:
 
 @dataclass(frozen=True)
 class Rows:
-    """Barrier rows ``a^T u >= lo``: robots ``i``, ``j`` (-1 for an obstacle), normals, bounds."""
+    """Barrier rows ``a^T u >= lo``: robots ``i``, ``j`` (-1 for an obstacle), normals, bounds,
+    and a ``key`` that names the row (robot and robot or obstacle) from one step to the next."""
 
     i: NDArray[Any]
     j: NDArray[Any]
     normals: Array
     lower: Array
+    key: NDArray[Any]
 
     @classmethod
     def empty(cls) -> Rows:
-        return cls(np.zeros(0, int), np.zeros(0, int), np.zeros((0, 2)), np.zeros(0))
+        none = np.zeros(0, int)
+        return cls(none, none, np.zeros((0, 2)), np.zeros(0), none)
 
     def values(self, u: Array) -> Array:
         """``a^T u`` of every row for velocities ``u`` (R, 2)."""
@@ -147,7 +154,10 @@ def barrier_rows(bodies: Sequence[SafetyBody], world: StaticWorld, dt_s: float,
     drift = np.array([b.drift_m for b in bodies])
     jump = np.array([b.jump_mps for b in bodies])
     f = settings.reach_factor
-    parts: list[tuple[NDArray[Any], NDArray[Any], Array, Array]] = []
+    parts: list[tuple[NDArray[Any], NDArray[Any], Array, Array, NDArray[Any]]] = []
+    # A row's key: i * width + j for a pair, i * width + R + k for obstacle k (walls last).
+    R = len(bodies)
+    width = R + world.circle_radii_m.size + len(world.polygons) + 4
     if len(bodies) > 1:
         radius = f * float(reach_gap_m(2 * vmax.max(), 2 * brake.min(), dt_s)) + 2 * rho.max()
         pairs = cKDTree(P).query_pairs(radius, output_type="ndarray")
@@ -162,25 +172,28 @@ def barrier_rows(bodies: Sequence[SafetyBody], world: StaticWorld, dt_s: float,
             )
             n = rel / np.maximum(d, 1e-12)[:, None]
             lo = -closing_speed_bound(gap, drift[i] + drift[j], a, dt_s, jump[i] + jump[j])
-            parts.append((i[keep], j[keep], n[keep], lo[keep]))
+            parts.append((i[keep], j[keep], n[keep], lo[keep], (i * width + j)[keep]))
     reach = f * reach_gap_m(vmax + jump, brake, dt_s) + drift
     robots = np.arange(len(bodies))
 
-    def obstacle(gap: Array, n: Array) -> None:
+    def obstacle(k: int, gap: Array, n: Array) -> None:
         keep = gap < reach
         lo = -closing_speed_bound(gap, drift, brake, dt_s, jump)
-        parts.append((robots[keep], np.full(int(keep.sum()), -1), n[keep], lo[keep]))
+        i = robots[keep]
+        parts.append((i, np.full(i.size, -1), n[keep], lo[keep], i * width + R + k))
 
     if world.circle_radii_m.size:
         dist, normals = disc_normals(P, world.circle_centres)
         for k, radius_k in enumerate(world.circle_radii_m):
-            obstacle(dist[:, k] - radius_k - rho, normals[:, k])
-    for vertices in world.polygons:
+            obstacle(k, dist[:, k] - radius_k - rho, normals[:, k])
+    first = world.circle_radii_m.size
+    for k, vertices in enumerate(world.polygons):
         d, n = polygon_normals(P, vertices)
-        obstacle(d - rho, n)
+        obstacle(first + k, d - rho, n)
+    first += len(world.polygons)
     gaps, wall_n = wall_rows(P, world.bounds)
     for k in range(4):
-        obstacle(gaps[:, k] - rho, np.broadcast_to(wall_n[k], P.shape))
+        obstacle(first + k, gaps[:, k] - rho, np.broadcast_to(wall_n[k], P.shape))
     if not parts:
         return Rows.empty()
     return Rows(*(np.concatenate(x) for x in zip(*parts, strict=True)))
@@ -292,26 +305,26 @@ class SafetyFilter:
         index = np.full(len(bodies), -1)
         index[chosen] = np.arange(chosen.size)
         mine = np.isin(rows.i, chosen)
-        r_i, r_j, r_n = rows.i[mine], rows.j[mine], rows.normals[mine]
-        lower = rows.lower[mine].copy()
+        r_i, r_j, r_n, r_key = rows.i[mine], rows.j[mine], rows.normals[mine], rows.key[mine]
+        lower = rows.lower[mine]
         # A neighbour outside the QP (none: components are closed) would enter as a constant.
-        target = np.array([bodies[int(k)].braking(dt_s) if braking else nominal[k] for k in chosen])
+        target = (
+            np.array([bodies[int(k)].braking(dt_s) for k in chosen]) if braking else nominal[chosen]
+        )
         w = weights(bodies, self.settings)[chosen]
         n, m = 2 * chosen.size, int(mine.sum())
         slack = m if braking else 0
         # One matrix from explicit triplets, zeros included, so that one key is one pattern:
         # input rows block by block, barrier rows n^T u_i - n^T u_j (+ s) >= lower, slacks >= 0.
-        blocks = [bodies[int(k)].bounds for k in chosen]
-        sizes = np.array([g.shape[0] for g, _ in blocks])
+        G = [bodies[int(k)].bounds[0] for k in chosen]
+        h = np.concatenate([bodies[int(k)].bounds[1] for k in chosen])
+        sizes = np.array([g.shape[0] for g in G])
         n_in = int(sizes.sum())
-        first = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-        data = [np.concatenate([g.ravel() for g, _ in blocks])]
-        rr = [
-            np.concatenate(
-                [f + np.repeat(np.arange(s), 2) for f, s in zip(first, sizes, strict=True)]
-            )
-        ]
-        cc = [np.concatenate([2 * k + np.tile([0, 1], s) for k, s in enumerate(sizes)])]
+        owner = np.repeat(np.arange(chosen.size), sizes)
+        G_all = np.concatenate(G)
+        data = [G_all.ravel()]
+        rr = [np.repeat(np.arange(n_in), 2)]
+        cc = [(2 * owner[:, None] + np.arange(2)).ravel()]
         has_j = r_j >= 0
         data += [r_n.ravel(), -r_n[has_j].ravel()]
         rr += [n_in + np.repeat(np.arange(m), 2), n_in + np.repeat(np.flatnonzero(has_j), 2)]
@@ -327,18 +340,19 @@ class SafetyFilter:
         A = sp.coo_matrix(
             (np.concatenate(data), (np.concatenate(rr), np.concatenate(cc))), shape=shape
         ).tocsc()
-        h = np.concatenate([hk for _, hk in blocks])
-        lo = np.concatenate([np.full(n_in, -np.inf), lower, np.zeros(slack)])
-        up = np.concatenate([h, np.full(m + slack, np.inf)])
+        # OSQP meets rows to its tolerance: it is given them tightened by the backoff, so that
+        # its solution meets the true rows (checked below) without solving to high accuracy.
+        lo = np.concatenate([np.full(n_in, -np.inf), lower + ROW_BACKOFF, np.zeros(slack)])
+        up = np.concatenate([h - ROW_BACKOFF, np.full(m + slack, np.inf)])
         diag = np.concatenate([np.repeat(w, 2), np.full(slack, SLACK_WEIGHT * w.max())])
         P = sp.diags(diag, format="csc")
         q = np.concatenate([-np.repeat(w, 2) * target.ravel(), np.zeros(slack)])
-        key = (tuple(chosen), tuple(sizes), tuple(r_i), tuple(r_j), slack)
+        key = (chosen.tobytes(), sizes.tobytes(), r_key.tobytes(), slack)
         if self.reuse_solver and self._solver is not None and key == self._key:
             self._solver.update(q=q, l=lo, u=up, Px=P.data, Ax=A.data)
             self.stats.updates += 1
         else:
-            self._solver = osqp.OSQP()
+            self._solver = osqp.OSQP(algebra="builtin")
             self._solver.setup(P=P, q=q, A=A, l=lo, u=up, **OSQP_SETTINGS)
             self._key = key
             self.stats.setups += 1
@@ -350,8 +364,8 @@ class SafetyFilter:
         out = nominal.copy()
         out[chosen] = x[:n].reshape(-1, 2)
         if not braking:
-            met = Rows(r_i, r_j, r_n, lower).values(out) >= lower - ROW_TOLERANCE
-            inside = A[:n_in, :n] @ x[:n] <= h + ROW_TOLERANCE
+            met = Rows(r_i, r_j, r_n, lower, r_key).values(out) >= lower - ROW_TOLERANCE
+            inside = np.einsum("kd,kd->k", G_all, out[chosen][owner]) <= h + ROW_TOLERANCE
             if not (met.all() and inside.all()):
                 return nominal, False
         return out, True

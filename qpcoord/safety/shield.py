@@ -49,7 +49,7 @@ from qpcoord.safety.arm import (
     clearance_from_robot,
     clearance_from_world,
 )
-from qpcoord.safety.bodies import SafetyBody
+from qpcoord.safety.bodies import HolonomicStopping, SafetyBody, braking_paths
 from qpcoord.world.clearance import Geometry, listed_pair_clearance, obstacle_clearance
 from qpcoord.world.static import StaticWorld
 
@@ -68,22 +68,52 @@ def trajectory(body: SafetyBody, command: Command, dt_s: float) -> Array:
     return np.vstack([body.state.position, moved.position, body.stopping.path(moved, dt_s)])
 
 
-def padded(paths: Sequence[Array]) -> Array:
-    """(T, R, 2): every robot's path, held at its last point once it has ended."""
-    T = max(p.shape[0] for p in paths)
-    out = np.empty((T, len(paths), 2))
-    for k, p in enumerate(paths):
-        out[: p.shape[0], k] = p
-        out[p.shape[0] :, k] = p[-1]
+def trajectories(bodies: Sequence[SafetyBody], commands: Sequence[Command], dt_s: float) -> Array:
+    """(T, R, 2): every robot's :func:`trajectory`, held at its end once it has ended; the
+    holonomic bases' all at once (:func:`~qpcoord.safety.bodies.braking_paths`)."""
+    now = np.array([b.state.position for b in bodies])
+    moved = np.array([c.state.position for c in commands])
+    brakes = {k: b.stopping.brake_mps2 for k, b in enumerate(bodies)
+              if isinstance(b.stopping, HolonomicStopping)}  # fmt: skip
+    holonomic = list(brakes)
+    others = [k for k in range(len(bodies)) if k not in brakes]
+    batch = np.zeros((0, len(holonomic), 2))
+    if holonomic:
+        velocities = np.array([commands[k].state.vel_mps for k in holonomic], float)
+        batch, _ = braking_paths(
+            moved[holonomic], velocities, np.array(list(brakes.values())), dt_s
+        )
+    rest = [bodies[k].stopping.path(commands[k].state, dt_s) for k in others]
+    T = 2 + max([batch.shape[0], *(p.shape[0] for p in rest)])
+    out = np.empty((T, len(bodies), 2))
+    out[0], out[1:] = now, moved
+    out[2 : 2 + batch.shape[0], holonomic] = batch
+    if batch.shape[0]:
+        out[2 + batch.shape[0] :, holonomic] = batch[-1]
+    for k, path in zip(others, rest, strict=True):
+        out[2 : 2 + path.shape[0], k] = path
+        if path.shape[0]:
+            out[2 + path.shape[0] :, k] = path[-1]
     return out
 
 
-def candidate_pairs(paths: Sequence[Array], stop_reach_m: Array, footprints_m: Array,
+def with_trajectory(positions: Array, k: int, path: Array) -> Array:
+    """``positions`` (T, R, 2) with robot ``k``'s trajectory replaced by ``path`` (K, 2)."""
+    if path.shape[0] > positions.shape[0]:
+        grow = np.repeat(positions[-1:], path.shape[0] - positions.shape[0], axis=0)
+        positions = np.concatenate([positions, grow])
+    positions[: path.shape[0], k] = path
+    positions[path.shape[0] :, k] = path[-1]
+    return positions
+
+
+def candidate_pairs(positions: Array, stop_reach_m: Array, footprints_m: Array,
                     margin_m: float) -> tuple[Array, Array]:  # fmt: skip
-    """Pairs whose paths could come within the margin: each robot's paths (the candidate and the
-    braking one, which stays within ``stop_reach_m``) lie in a disc around where it stands."""
-    start = np.array([p[0] for p in paths])
-    extent = np.array([float(np.linalg.norm(p - p[0], axis=1).max()) for p in paths])
+    """Pairs whose trajectories could come within the margin: each robot's (the candidate and
+    the braking one, which stays within ``stop_reach_m``) lies in a disc around where it
+    stands."""
+    start = positions[0]
+    extent = np.linalg.norm(positions - start, axis=2).max(axis=0)
     reach = np.maximum(extent, stop_reach_m) + footprints_m
     radius = 2.0 * float(reach.max()) + margin_m
     pairs = cKDTree(start).query_pairs(radius, output_type="ndarray").reshape(-1, 2)
@@ -92,13 +122,10 @@ def candidate_pairs(paths: Sequence[Array], stop_reach_m: Array, footprints_m: A
     return i[near], j[near]
 
 
-def clearances(paths: Sequence[Array], geometry: Geometry, i: Array, j: Array
+def clearances(positions: Array, geometry: Geometry, i: Array, j: Array
                ) -> tuple[Array, Array]:  # fmt: skip
-    """Smallest continuous clearance along the paths of the pairs ``(i, j)`` (K,) and of every
-    robot from the static world (R,)."""
-    positions = padded(paths)
-    if positions.shape[0] < 2:
-        positions = np.concatenate([positions, positions])
+    """Smallest continuous clearance along the trajectories ``positions`` (T, R, 2) of the
+    pairs ``(i, j)`` (K,) and of every robot from the static world (R,)."""
     pairs = listed_pair_clearance(positions, geometry.radii_m, i, j).min(axis=0)
     static = obstacle_clearance(positions, geometry).min(axis=(0, 2))
     return pairs, static
@@ -127,8 +154,8 @@ def shield(bodies: Sequence[SafetyBody], commands: Sequence[Command], world: Sta
     extents = np.array([max(b.footprint_m, b.arm.reach_m) if b.arm else b.footprint_m
                         for b in bodies])  # fmt: skip
     geometry = Geometry.of(world, footprints)
-    paths = [trajectory(b, c, dt_s) for b, c in zip(bodies, commands, strict=True)]
-    i, j = candidate_pairs(paths, np.array([b.stop_reach_m(dt_s) for b in bodies]),
+    positions = trajectories(bodies, commands, dt_s)
+    i, j = candidate_pairs(positions, np.array([b.stop_reach_m(dt_s) for b in bodies]),
                            extents, margin_m)  # fmt: skip
     arms = [k for k, b in enumerate(bodies) if b.arm is not None]
     arm_paths: dict[int, ArmTrajectory] = {k: arm_trajectory(bodies[k], out[k], dt_s) for k in arms}
@@ -137,9 +164,9 @@ def shield(bodies: Sequence[SafetyBody], commands: Sequence[Command], world: Sta
     braking: NDArray[np.bool_] = np.zeros(n, bool)
     priority = np.array([b.priority for b in bodies])
     for _ in range(n + 1):
-        pairs, static = clearances(paths, geometry, i, j)
+        pairs, static = clearances(positions, geometry, i, j)
         arm_pairs = np.array([
-            clearance_from_robot(arm_paths[a], _radii(bodies[a]), paths[b], footprints[b],
+            clearance_from_robot(arm_paths[a], _radii(bodies[a]), positions[:, b], footprints[b],
                                  bodies[b].height_m)
             for a, b in zip(ai, aj, strict=True)
         ])  # fmt: skip
@@ -163,7 +190,7 @@ def shield(bodies: Sequence[SafetyBody], commands: Sequence[Command], world: Sta
             break
         for k in map(int, np.flatnonzero(add)):
             out[k] = bodies[k].brake(dt_s)
-            paths[k] = trajectory(bodies[k], out[k], dt_s)
+            positions = with_trajectory(positions, k, trajectory(bodies[k], out[k], dt_s))
             if k in arm_paths:
                 arm_paths[k] = arm_trajectory(bodies[k], out[k], dt_s)
         braking |= add

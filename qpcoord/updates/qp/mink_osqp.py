@@ -45,7 +45,7 @@ class PersistentOsqp:
         q = np.asarray(problem.q, float).ravel()
         upper_tri = np.triu(np.ones((n, n), bool))
         if self._solver is None or self._shape != C.shape:
-            self._solver = osqp.OSQP()
+            self._solver = osqp.OSQP(algebra="builtin")
             self._solver.setup(
                 P=_csc_full(H, upper_tri), q=q, A=_csc_full(C, np.ones(C.shape, bool)),
                 l=lower, u=upper, verbose=False, **self.settings,

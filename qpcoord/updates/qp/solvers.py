@@ -59,7 +59,7 @@ class OsqpBackend:
     def solve(self, qp: ChordQp, data: ChordQpData) -> QpResult:
         if self._solver is None or self._shape != qp.A.shape:
             P, A = qp.matrices(data)
-            self._solver = osqp.OSQP()
+            self._solver = osqp.OSQP(algebra="builtin")
             self._solver.setup(
                 P=P, q=data.q, A=A, l=data.lower, u=data.upper, verbose=False,
                 eps_abs=OSQP_EPS, eps_rel=OSQP_EPS, max_iter=OSQP_MAX_ITER, polishing=False,
