@@ -5,7 +5,11 @@ walls, and robots settled at their goals -- ``min(d_r, c)`` with ``c`` the clear
 own goal has from it. A valid goal may lie closer than ``d_r`` to a wall or to another robot's
 goal; with the full range the way poses that crowd the goal (``first`` modification) would be
 pushed off it for good, and the robot would hover instead of settling. Eq. 3 still pushes out
-of contact.
+of contact. Likewise for the way there: static obstacles take the clearance of the robot's
+guidance path (:meth:`~qpcoord.world.static.StaticWorld.ranges_along`), and once a reroute or a
+shortcut has laid the chord along a new path (its *route*), parked robots take the smaller of
+the goal's clearance and the route's -- a gap between a parked robot and a wall narrower than
+``2 d_r`` plus the robot's diameter would otherwise push the way poses back out of it.
 
 Moving robots are repelled from where they are (``repulsion: current``, the paper's choice), or
 from their chords' way poses matched by how far ahead of the robot they lie (``predicted``).
@@ -17,7 +21,7 @@ import numpy as np
 
 from qpcoord.agents.protocol import Neighbour, Surroundings
 from qpcoord.chords.chord import Chord
-from qpcoord.geometry import Array
+from qpcoord.geometry import Array, closest_on_segments
 from qpcoord.world.obstacles import ObstacleField
 from qpcoord.world.obstacles3d import ObstacleField3D
 
@@ -35,9 +39,18 @@ def robot_ranges(near: Surroundings, gaps_m: Array) -> Array:
     return np.where(parked, np.clip(gaps_m, 0.0, near.d_r_m), near.d_r_m)
 
 
-def planar_field(
-    near: Surroundings, chord: Chord, goal: Array, radius_m: float, static_ranges_m: Array
-) -> ObstacleField:
+def route_gaps(route: Array, centres: Array, radius_m: float, radii_m: Array) -> Array:
+    """Clearance of a robot of ``radius_m`` moving along ``route`` (P, 2) from discs (K,)."""
+    if route.shape[0] < 2:
+        d = np.linalg.norm(centres - route[0], axis=1)
+    else:
+        closest = closest_on_segments(centres, route[:-1], route[1:])
+        d = np.linalg.norm(closest - centres[:, None], axis=2).min(axis=1)
+    return np.asarray(d - radius_m - radii_m)
+
+
+def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
+                 static_ranges_m: Array, route: Array | None = None) -> ObstacleField:  # fmt: skip
     """The field of a planar chord: robots (present or predicted), static discs, polygons and
     walls, with the ranges of the module docstring."""
     world = near.world
@@ -52,6 +65,8 @@ def planar_field(
     else:
         centres = np.concatenate([present, world.circle_centres])
     gaps = np.linalg.norm(present - goal, axis=1) - radius_m - radii
+    if route is not None and near.robots:
+        gaps = np.minimum(gaps, route_gaps(route, present, radius_m, radii))
     return ObstacleField(
         disc_centres=centres,
         disc_radii_m=np.concatenate([radii, world.circle_radii_m]),

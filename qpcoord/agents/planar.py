@@ -99,6 +99,9 @@ class PlanarAgent(ABC):
     method: Method
     world: StaticWorld
     tracking_err_max_m: float = 0.0
+    #: The guidance path the chord was last laid along by a reroute or a shortcut: the ranges
+    #: toward what does not move are the clearances it keeps (:mod:`qpcoord.agents.fields`).
+    route: Array | None = None
 
     @property
     @abstractmethod
@@ -135,7 +138,8 @@ class PlanarAgent(ABC):
             self.chord.reanchor(self.state.position, self._reach_m())
 
     def update(self, near: Surroundings, iterations: int) -> UpdateReport:
-        field = planar_field(near, self.chord, self.goal, self.model.radius_m, self.static_ranges_m)
+        field = planar_field(near, self.chord, self.goal, self.model.radius_m,
+                             self.static_ranges_m, self.route)  # fmt: skip
         return self.updater.update(self.chord, field, self.params, iterations)
 
     def _planning_robot(self, path: Array) -> PlanningRobot:
@@ -157,10 +161,17 @@ class PlanarAgent(ABC):
     def reroute(self, centres: Array, radii_m: Array) -> bool:
         around = self.world.with_discs(centres, radii_m)
         path = Guidance(around, self.model.radius_m).path(self.state.position, self.goal)
-        if path.shape[0] <= 2:
-            return False  # no detour: nothing to gain from a new chord
-        self.chord = Chord(resample(path, self.method.way_poses + 2), self.chord.modification)
+        # Even a straight path is a new chord: a stuck chord can be bunched in a pocket of
+        # Eq. 3 with a free way out (the ranges it is laid with then keep it straight).
+        self._lay(path)
         return True
+
+    def _lay(self, path: Array) -> None:
+        """The chord along a guidance path, and the ranges toward what does not move that keep
+        it an equilibrium of Eq. 3: the clearances it keeps, at most ``d_r``."""
+        self.chord = Chord(resample(path, self.method.way_poses + 2), self.chord.modification)
+        self.route = path
+        self.static_ranges_m = self.world.ranges_along(path, self.model.radius_m, self.method.d_r)
 
     @cached_property
     def guidance(self) -> Guidance:
@@ -182,7 +193,7 @@ class PlanarAgent(ABC):
         path = guidance.path(here, self.goal)
         if remaining <= (1.0 + slack) * polyline_length(path) + min_gain_m or not accept(path):
             return False
-        self.chord = Chord(resample(path, self.method.way_poses + 2), self.chord.modification)
+        self._lay(path)
         return True
 
     def sample(self) -> Sample:
