@@ -159,8 +159,15 @@ class PlanarAgent(ABC):
         )
 
     def reroute(self, centres: Array, radii_m: Array) -> bool:
-        around = self.world.with_discs(centres, radii_m)
-        path = Guidance(around, self.model.radius_m).path(self.state.position, self.goal)
+        # A base that follows its plan within its pass radius (a tracked unicycle) keeps that
+        # much more from the blockers where a path does: a detour that threads a gap barely
+        # wider than the robot is one it cannot follow. Else, and for a holonomic base, the
+        # guidance margin.
+        here, radius = self.state.position, self.model.radius_m
+        wide = self.world.with_discs(centres, radii_m + self.pass_radius_m)
+        path = Guidance(wide, radius).route(here, self.goal)
+        if path is None:
+            path = Guidance(self.world.with_discs(centres, radii_m), radius).path(here, self.goal)
         # Even a straight path is a new chord: a stuck chord can be bunched in a pocket of
         # Eq. 3 with a free way out (the ranges it is laid with then keep it straight).
         self._lay(path)

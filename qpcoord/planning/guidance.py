@@ -85,6 +85,11 @@ class Guidance:
     def path(self, start: Array, goal: Array) -> Array:
         """The shortest path (P, 2) from ``start`` to ``goal``; the straight segment if it is
         free or if no path exists."""
+        path = self.route(start, goal)
+        return path if path is not None else np.stack([start, goal]).astype(float)
+
+    def route(self, start: Array, goal: Array) -> Array | None:
+        """The shortest path (P, 2) from ``start`` to ``goal``, ``None`` if there is none."""
         start, goal = np.asarray(start, float), np.asarray(goal, float)
         straight = np.stack([start, goal])
         free = self.free
@@ -103,7 +108,7 @@ class Guidance:
             if ok:
                 graph.add_edge(i, j, weight=float(np.linalg.norm(nodes[i] - nodes[j])))
         if 0 not in graph or 1 not in graph:
-            return straight
+            return None
         try:
             route = nx.astar_path(
                 graph, 0, 1,
@@ -111,7 +116,7 @@ class Guidance:
                 weight="weight",
             )  # fmt: skip
         except nx.NetworkXNoPath:
-            return straight
+            return None
         return np.array([nodes[k] for k in route])
 
     def _ends_region(self, start: Array, goal: Array) -> shapely.Geometry:

@@ -10,9 +10,13 @@ shortest path from where it stands to its goal among the static obstacles *and* 
 block it -- every robot within ``2 d_r`` of its footprint (where the repulsion of the two
 meets), taken as a disc where it stands
 (:meth:`~qpcoord.agents.protocol.Agent.reroute`). The visibility graph picks one side of each
-blocker deterministically, which breaks the symmetry that kept the robots balanced. Its window
-then starts over; a resolution *counts* (``deadlocks_resolved``) when the robot gains
-``progress_m`` within the next window.
+blocker deterministically, which breaks the symmetry that kept the robots balanced. A tracked
+base keeps its pass radius more from the blockers where a path does (it follows its plan
+within about that). The path is the new chord even where it is straight (a stuck chord can be
+bunched in a pocket of Eq. 3 that has a free way out), and the ranges toward what does not move
+become the clearances the path keeps (:mod:`qpcoord.agents.fields`), so that Eq. 3 does not push
+the new chord back into the pocket. Its window then starts over; a resolution *counts*
+(``deadlocks_resolved``) when the robot gains ``progress_m`` within the next window.
 
 **Revised priorities.** A stuck robot whose priority was set by the ordering rule
 (``priority: auto``) also swaps priorities with the highest-priority automatically ranked robot

@@ -29,3 +29,16 @@ def test_predicted_repulsion_matches_way_poses_by_steps_ahead() -> None:
     np.testing.assert_array_equal(centres[:, 1], [2.0, 3.0, 4.0, 5.0])
     field = planar_field(surroundings(other, repulsion="predicted"), me, me.goal, 0.3, np.zeros(4))
     assert field.disc_centres.shape == (4, 1, 2)
+
+
+def test_after_a_reroute_a_parked_robot_repels_only_within_the_gap_the_route_leaves() -> None:
+    """The route passes 0.5 m from a parked robot's footprint: that is its range (the goal's
+    gap is larger), so the chord laid along the route is not pushed off it."""
+    chord = Chord.straight(np.zeros(2), np.array([3.0, 0.0]), 10, Modification.FIRST)
+    goal = np.array([3.0, 0.0])
+    near = surroundings(neighbour(1.5, 1.1, parked=True), neighbour(1.5, -1.1))
+    route = np.array([[0.0, 0.0], [1.5, 0.0], [3.0, 0.0]])
+    with_route = planar_field(near, chord, goal, 0.3, np.full(4, 0.8), route)
+    without = planar_field(near, chord, goal, 0.3, np.full(4, 0.8))
+    np.testing.assert_allclose(with_route.ranges(0.8)[:2], [1.1 - 0.6, 0.8])
+    np.testing.assert_allclose(without.ranges(0.8)[:2], [0.8, 0.8])  # goal's gap beyond d_r

@@ -79,3 +79,13 @@ def test_the_static_field_trap_behind_a_post(update: str) -> None:
     assert stuck.trajectory("xavier")[-1, 0] < -1.0  # it never got past the first posts
     guided = solve(parse_scenario(trap(guidance=True)), update)
     assert guided.metrics.success and guided.metrics.collisions == 0
+
+
+def test_route_says_when_there_is_no_path() -> None:
+    """A wall of posts from side to side: ``route`` has no path, ``path`` falls back to the
+    straight segment (a chord to start from all the same)."""
+    posts = world(*[(0.0, y, 0.5) for y in np.arange(-4.5, 5.0, 0.9)])
+    start, goal = np.array([-3.0, 0.0]), np.array([3.0, 0.0])
+    assert Guidance(posts, R).route(start, goal) is None
+    np.testing.assert_array_equal(Guidance(posts, R).path(start, goal), [start, goal])
+    assert Guidance(world(), R).route(start, goal) is not None

@@ -8,6 +8,7 @@ from qpcoord import parse_scenario, solve
 from qpcoord.agents.factory import make_agents
 from qpcoord.agents.planar import PlanarAgent
 from qpcoord.run.deadlocks import DeadlockMonitor, DeadlockSettings
+from qpcoord.scenario.generate import scenario as generated
 from qpcoord.world.static import StaticWorld
 from tests.conftest import scenario_dict
 
@@ -54,3 +55,57 @@ def test_the_monitor_waits_for_its_window_and_counts_only_what_progressed() -> N
     monitor.check(3.2, agents, 0.1)
     assert monitor.resolved[3] == 1
     assert monitor.detected[:3].sum() == 0  # parked robots are settled, never stuck
+
+
+def gate(half_gap: float, model: str = "scout2") -> tuple[PlanarAgent, np.ndarray, np.ndarray]:
+    """A robot at (-1, 0) bound for (3, 0), two parked Xaviers at (0, +-half_gap) across its
+    way: the robot, their centres and radii."""
+    robots = [
+        {"name": f"p{k}", "model": "xavier", "priority": 1, "start": [0.0, y, 0.0],
+         "goal": [0.0, y, 0.0]} for k, y in enumerate((half_gap, -half_gap))
+    ] + [{"name": "mover", "model": model, "priority": 2, "start": [-1.0, 0.0, 0.0],
+          "goal": [3.0, 0.0, 0.0]}]  # fmt: skip
+    s = parse_scenario(scenario_dict(robots=robots))
+    agents = make_agents(s, "force", StaticWorld.from_spec(s.world))
+    mover = agents[2]
+    assert isinstance(mover, PlanarAgent)
+    return mover, np.array([[0.0, half_gap], [0.0, -half_gap]]), np.full(2, 0.305)
+
+
+def test_a_tracked_base_is_rerouted_around_a_gap_it_could_only_thread() -> None:
+    """A gap of 0.89 m between two parked robots fits a Scout (0.41 m and the margins) but
+    leaves it less room than its pass radius beyond the margin: the tracked base's detour goes
+    around them with that much more room; a holonomic Xavier, which follows its chord itself, goes through, as does
+    the Scout where the robots stand farther apart."""
+    tracked, centres, radii = gate(0.75)
+    assert tracked.reroute(centres, radii)
+    reach = 0.75 + 0.305 + 0.205 + tracked.pass_radius_m
+    assert np.abs(tracked.chord.poses[:, 1]).max() > reach
+    assert tracked.route is not None  # the ranges toward the parked robots follow the route
+    holonomic, centres, radii = gate(0.75, "xavier")
+    assert holonomic.pass_radius_m == 0.0 and holonomic.reroute(centres, radii)
+    assert np.abs(holonomic.chord.poses[:, 1]).max() < 1e-9  # straight through the gap
+    roomy, centres, radii = gate(1.5)
+    assert roomy.reroute(centres, radii)
+    assert np.abs(roomy.chord.poses[:, 1]).max() < 1e-9
+
+
+def test_a_blocked_way_falls_back_to_the_narrow_detour() -> None:
+    """Blockers from wall to wall but for one narrow gap: the only path is through it."""
+    mover, gate_centres, gate_radii = gate(0.75)
+    ys = [1.65, -1.65, 2.95, -2.95, 4.25, -4.25]  # footprints 0.1 m apart, to the walls
+    centres = np.vstack([gate_centres, [[0.0, y] for y in ys]])
+    assert mover.reroute(centres, np.concatenate([gate_radii, np.full(len(ys), 0.6)]))
+    assert np.abs(mover.chord.poses[:, 1]).max() < 0.2  # through the gap at y = 0
+
+
+def test_robots_pushed_out_of_a_corridor_get_back_in() -> None:
+    """Four robots swap ends of a corridor in two lanes (the generated family, Xavier): the
+    higher pair drives through and parks; the lower pair, pushed out past the corridor's end,
+    is held in a pocket between a parked robot and the corridor's wall until a reroute lays
+    its chord anew with ranges that let it through. Without deadlock resolution it stays."""
+    s = generated("corridor", 4, 0, model="xavier")
+    paper = s.model_copy(update={"method": s.method.model_copy(update={"deadlock_window": 0.0})})
+    assert not solve(paper, "qp").metrics.success
+    freed = solve(s, "qp")
+    assert freed.metrics.success and freed.metrics.collisions == 0
