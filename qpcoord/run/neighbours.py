@@ -32,8 +32,11 @@ def robots_in_reach(
     ``tree`` holds the points other robots repel from (present poses, or all their way poses for
     ``repulsion: predicted``) and ``owner`` the robot of each point.
     """
-    hits = tree.query_ball_point(way_poses, reach_m)
-    return {int(owner[k]) for near in hits for k in near}
+    hits = tree.query_ball_point(way_poses, reach_m, return_sorted=False)
+    found = [np.asarray(near, dtype=np.intp) for near in hits if near]
+    if not found:
+        return set()
+    return set(np.unique(owner[np.concatenate(found)]).tolist())
 
 
 @dataclass(frozen=True)
