@@ -17,6 +17,8 @@ from their chords' way poses matched by how far ahead of the robot they lie (``p
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from qpcoord.agents.protocol import Neighbour, Surroundings
@@ -31,6 +33,17 @@ def predicted_centres(me: Chord, other: Neighbour) -> Array:
     ahead = np.arange(1, me.poses.shape[0] - 1) - me.pursued
     idx = np.clip(other.pursued + ahead, 0, other.chord.shape[0] - 1)
     return np.asarray(other.chord[idx])
+
+
+def all_predicted_centres(me: Chord, others: Sequence[Neighbour]) -> Array:
+    """:func:`predicted_centres` of every robot in ``others``, stacked: (M, K, 2)."""
+    if len({o.chord.shape[0] for o in others}) != 1:
+        return np.stack([predicted_centres(me, o) for o in others], axis=1)
+    chords = np.stack([o.chord for o in others])
+    ahead = np.arange(1, me.poses.shape[0] - 1) - me.pursued
+    pursued = np.array([o.pursued for o in others])
+    idx = np.clip(pursued[None, :] + ahead[:, None], 0, chords.shape[1] - 1)
+    return np.asarray(chords[np.arange(len(others))[None, :], idx])
 
 
 def robot_ranges(near: Surroundings, gaps_m: Array) -> Array:
@@ -57,7 +70,7 @@ def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
     present = np.array([n.position for n in near.robots], float).reshape(-1, 2)
     radii = np.array([n.radius_m for n in near.robots], float)
     if near.repulsion == "predicted" and near.robots:
-        moving = np.stack([predicted_centres(chord, n) for n in near.robots], axis=1)
+        moving = all_predicted_centres(chord, near.robots)
         fixed = np.broadcast_to(
             world.circle_centres, (moving.shape[0], *world.circle_centres.shape)
         )

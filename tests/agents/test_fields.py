@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from qpcoord.agents.fields import planar_field, predicted_centres
+from qpcoord.agents.fields import all_predicted_centres, planar_field, predicted_centres
 from qpcoord.agents.protocol import Neighbour
 from qpcoord.chords.chord import Chord, Modification
 from tests.agents.fakes import neighbour, surroundings
@@ -42,3 +42,15 @@ def test_after_a_reroute_a_parked_robot_repels_only_within_the_gap_the_route_lea
     without = planar_field(near, chord, goal, 0.3, np.full(4, 0.8))
     np.testing.assert_allclose(with_route.ranges(0.8)[:2], [1.1 - 0.6, 0.8])
     np.testing.assert_allclose(without.ranges(0.8)[:2], [0.8, 0.8])  # goal's gap beyond d_r
+
+
+def test_all_predicted_centres_stack_the_ones_of_each_robot() -> None:
+    me = Chord.straight(np.zeros(2), np.array([5.0, 0.0]), 6, Modification.FIRST)
+    me.pursued = 3
+    rng = np.random.default_rng(0)
+    same = [Neighbour(c[0], 0.3, 1.0, False, c, k) for k, c in
+            enumerate(rng.normal(size=(4, 8, 2)))]  # fmt: skip
+    mixed = [*same, Neighbour(np.zeros(2), 0.3, 1.0, False, rng.normal(size=(5, 2)), 4)]
+    for others in (same, mixed):
+        expected = np.stack([predicted_centres(me, o) for o in others], axis=1)
+        np.testing.assert_array_equal(all_predicted_centres(me, others), expected)

@@ -75,8 +75,8 @@ def gate(half_gap: float, model: str = "scout2") -> tuple[PlanarAgent, np.ndarra
 def test_a_tracked_base_is_rerouted_around_a_gap_it_could_only_thread() -> None:
     """A gap of 0.89 m between two parked robots fits a Scout (0.41 m and the margins) but
     leaves it less room than its pass radius beyond the margin: the tracked base's detour goes
-    around them with that much more room; a holonomic Xavier, which follows its chord itself, goes through, as does
-    the Scout where the robots stand farther apart."""
+    around them with that much more room; a holonomic Xavier, which follows its chord itself,
+    goes through, as does the Scout where the robots stand farther apart."""
     tracked, centres, radii = gate(0.75)
     assert tracked.reroute(centres, radii)
     reach = 0.75 + 0.305 + 0.205 + tracked.pass_radius_m
