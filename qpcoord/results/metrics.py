@@ -10,7 +10,8 @@ Definitions (docs/metrics.md):
 * **collision**: an interval of consecutive sampling periods with clearance < 0, per pair.
 * **path_ratio** = travelled length / straight start-goal length (NaN when start = goal).
 * **jerk** = ``int |d^3 p / dt^3|^2 dt`` by third finite differences of the sampled positions.
-* **time_to_goal**: the first sample time after which the robot stays within the goal tolerance.
+* **time_to_goal**: the first sample time after which the robot stays within the goal tolerance
+  (a manipulator: its base, and every arm joint within ``heading_tolerance`` of its goal).
 * **ee_line_dev_max** (a manipulator): the largest distance of the executed end effector from
   its start-goal segment; its arm's clearance is sampled (3-D, see
   :mod:`qpcoord.agents.arm`).
@@ -95,13 +96,18 @@ def evaluate(
     arm_clearance_m: Array | None = None,
     arm_at_goal: Array | None = None,
     ee_plan_dev_max_m: Array | None = None,
+    arm_goal_error: Array | None = None,
+    arm_tolerance_rad: float = 0.0,
 ) -> tuple[RunMetrics, list[RobotMetrics]]:
     """All metrics of one run from its sampled trajectories (T, R, 2).
 
     A manipulator adds ``arm_clearance_m`` (T, R): the clearance of its arm's control points
     from everything, at the samples (``inf`` for a bare base), whose contact intervals count
     as collisions; ``arm_at_goal`` (R,): whether its arm ended at the goal joints; and
-    ``ee_plan_dev_max_m`` (R,): how far its end effector got from where its plan put it.
+    ``ee_plan_dev_max_m`` (R,): how far its end effector got from where its plan put it; and
+    ``arm_goal_error`` (T, R): its largest joint error from the goal joints at each sample, so
+    that its time to goal is when base *and* arm stay within their tolerances (the base within
+    ``goal_tolerance_m``, every joint within ``arm_tolerance_rad``).
     """
     dt = float(times[1] - times[0]) if times.shape[0] > 1 else 1.0
     R = positions.shape[1]
@@ -130,6 +136,8 @@ def evaluate(
         ttg = time_to_goal(
             times, np.linalg.norm(positions[:, i] - goals[i], axis=1), goal_tolerance_m
         )
+        if arm_goal_error is not None:
+            ttg = max(ttg, time_to_goal(times, arm_goal_error[:, i], arm_tolerance_rad))
         robots.append(
             RobotMetrics(
                 name=name,

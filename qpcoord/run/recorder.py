@@ -74,6 +74,16 @@ class Recorder:
                 out[:, i], found = series, True
         return out if found else None
 
+    def _arm_goal_error(self, scenario: Scenario, samples: int, joints: dict[str, Array]
+                        ) -> Array:  # fmt: skip
+        """(T, R): every arm's largest joint error from its goal joints (0 for a bare base)."""
+        out = np.zeros((samples, len(self.agents)))
+        for i, (a, spec) in enumerate(zip(self.agents, scenario.robots, strict=True)):
+            if a.name in joints and spec.goal.arm is not None:
+                goal = np.asarray(spec.goal.arm, float)
+                out[:, i] = np.abs(joints[a.name] - goal).max(axis=1)
+        return out
+
     def result(
         self,
         scenario: Scenario,
@@ -103,6 +113,8 @@ class Recorder:
             arm_clearance_m=self._arm_clearance(poses, joints),
             arm_at_goal=np.array([o.arm_at_goal for o in outcomes]),
             ee_plan_dev_max_m=np.array([o.ee_plan_dev_max_m for o in outcomes]),
+            arm_goal_error=self._arm_goal_error(scenario, times.shape[0], joints),
+            arm_tolerance_rad=m.heading_tolerance,
         )
         return RunResult(
             scenario=scenario,

@@ -107,3 +107,25 @@ def test_an_arm_in_contact_is_a_collision_and_its_clearance_counts() -> None:
     assert run.ee_line_dev_max_m == pytest.approx(0.01)
     _, robots = evaluate(**kwargs, arm_at_goal=np.array([False, True]))
     assert not robots[0].reached and robots[1].reached
+
+
+def test_a_manipulator_arrives_when_its_arm_does() -> None:
+    """Robot b's base stands at its goal from the start while its arm moves until t = 1.5 s:
+    its time to goal is when every joint is within the tolerance (1.4 s), not 0; a bare
+    base's is untouched."""
+    t = np.linspace(0.0, 2.0, 21)
+    a = np.stack([-1.0 + t, np.zeros_like(t)], axis=1)
+    b = np.stack([np.full_like(t, 5.0), np.full_like(t, 5.0)], axis=1)
+    error = np.zeros((21, 2))
+    error[:, 1] = np.clip(1.5 - t, 0.0, None)  # b's largest joint error from its goal (rad)
+    kwargs: dict[str, Any] = dict(
+        names=["a", "b"], times=t, positions=np.stack([a, b], axis=1),
+        starts=np.array([[-1.0, 0.0], [5.0, 5.0]]), goals=np.array([[1.0, 0.0], [5.0, 5.0]]),
+        geometry=OPEN, goal_tolerance_m=0.05, tracking_err_max_m=np.zeros(2),
+        ee_line_dev_max_m=np.full(2, np.nan),
+    )  # fmt: skip
+    _, base_only = evaluate(**kwargs)
+    assert base_only[1].time_to_goal_s == 0.0
+    run, robots = evaluate(**kwargs, arm_goal_error=error, arm_tolerance_rad=0.1)
+    assert robots[1].time_to_goal_s == pytest.approx(1.4)  # the first sample with error <= 0.1
+    assert robots[0].time_to_goal_s == pytest.approx(2.0) and run.makespan_s == pytest.approx(2.0)
