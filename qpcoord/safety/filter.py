@@ -345,7 +345,8 @@ class SafetyFilter:
         lo = np.concatenate([np.full(n_in, -np.inf), lower + ROW_BACKOFF, np.zeros(slack)])
         up = np.concatenate([h - ROW_BACKOFF, np.full(m + slack, np.inf)])
         diag = np.concatenate([np.repeat(w, 2), np.full(slack, SLACK_WEIGHT * w.max())])
-        P = sp.diags(diag, format="csc")
+        size = diag.size
+        P = sp.csc_matrix((diag, np.arange(size), np.arange(size + 1)), shape=(size, size))
         q = np.concatenate([-np.repeat(w, 2) * target.ravel(), np.zeros(slack)])
         key = (chosen.tobytes(), sizes.tobytes(), r_key.tobytes(), slack)
         if self.reuse_solver and self._solver is not None and key == self._key:
