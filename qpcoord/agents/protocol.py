@@ -170,12 +170,15 @@ class Agent(Protocol):
         ...
 
     def command(self, t_s: float, dt_s: float) -> Command:
-        """Its nominal motion from ``t_s`` for ``dt_s``; nothing moves yet."""
+        """Its nominal motion from ``t_s`` for ``dt_s``; nothing moves yet. A manipulator's
+        command carries the arm joints it reaches (``Command.joints``), so that the safety
+        layer can hold them and :meth:`apply` executes what it let through."""
         ...
 
     def safety_body(self, command: Command, dt_s: float, lookahead_m: float) -> SafetyBody:
         """How the safety layer sees it with ``command`` as its nominal one (a unicycle at its
-        look-ahead point ``lookahead_m`` ahead), and how a safe velocity becomes a command."""
+        look-ahead point ``lookahead_m`` ahead), and how a safe velocity becomes a command;
+        a manipulator's body carries its arm (:mod:`qpcoord.safety.arm`)."""
         ...
 
     def apply(self, command: Command, t_s: float, dt_s: float) -> None:
