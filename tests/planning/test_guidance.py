@@ -54,7 +54,7 @@ def test_through_the_gap_that_exists(half_gap: float, through: bool) -> None:
         assert np.abs(path[:, 1]).max() > half_gap + 0.6  # around a post
 
 
-def trap(guidance: bool) -> dict:
+def trap(guidance: bool, deadlock_window: float = 0.0) -> dict:
     posts = [[0.0, 0.0], [1.2, 1.0], [1.2, -1.0], [-1.2, 1.0], [-1.2, -1.0]]
     return scenario_dict(
         name="posts",
@@ -63,7 +63,7 @@ def trap(guidance: bool) -> dict:
             "bounds": [-5.0, -5.0, 5.0, 5.0],
             "obstacles": [{"circle": {"center": c, "radius": 0.3}} for c in posts],
         },
-        method={"guidance": guidance},
+        method={"guidance": guidance, "deadlock_window": deadlock_window},
         robots=[
             {"name": "xavier", "model": "xavier", "priority": 1,
              "start": [-3.5, 0.0, 0.0], "goal": [3.5, 0.0, 0.0]},
@@ -73,12 +73,16 @@ def trap(guidance: bool) -> dict:
 
 @pytest.mark.parametrize("update", ["force", "qp"])
 def test_the_static_field_trap_behind_a_post(update: str) -> None:
-    """Straight through five posts the forces balance and the robot stalls; guided, it goes."""
+    """Straight through five posts the forces balance and the robot stalls; guided, it goes.
+    Unguided but with deadlock resolution it goes too: the reroute lays the chord around the
+    posts with the ranges of its new path, so Eq. 3 does not push it back into the trap."""
     stuck = solve(parse_scenario(trap(guidance=False)), update)
     assert not stuck.metrics.success
     assert stuck.trajectory("xavier")[-1, 0] < -1.0  # it never got past the first posts
     guided = solve(parse_scenario(trap(guidance=True)), update)
     assert guided.metrics.success and guided.metrics.collisions == 0
+    freed = solve(parse_scenario(trap(guidance=False, deadlock_window=3.0)), update)
+    assert freed.metrics.success and freed.run_row()["deadlocks_resolved"] >= 1
 
 
 def test_route_says_when_there_is_no_path() -> None:
