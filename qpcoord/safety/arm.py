@@ -143,7 +143,9 @@ def arm_trajectory(body: SafetyBody, command: Command, dt_s: float) -> ArmTrajec
     arm_travel = np.abs(end[3:] - arm.joints) @ arm.levers[:, 3:].T
     chord = float(np.hypot(*(end[:2] - start[:2])))
     turn = abs(float(end[2] - start[2]))
-    rough = chord / _sinc(turn) + turn * arm.levers[:, YAW].max() + arm_travel.max()
+    rough = (
+        chord / float(_sinc(np.array(turn))) + turn * arm.levers[:, YAW].max() + arm_travel.max()
+    )
     S = int(np.clip(np.ceil(rough / SUBSTEP_TRAVEL_M), 1, MAX_SUBSTEPS))
     frac = np.arange(S + 1) / S
     step_q = start + frac[:, None] * (end - start)
@@ -155,7 +157,7 @@ def arm_trajectory(body: SafetyBody, command: Command, dt_s: float) -> ArmTrajec
     d_xy = np.linalg.norm(np.diff(configs[:, :2], axis=0), axis=1)
     d_th = np.abs(np.diff(configs[:, 2]))
     joint_travel = np.abs(np.diff(configs[:, 3:], axis=0)) @ arm.levers[:, 3:].T
-    base = d_xy / np.vectorize(_sinc)(d_th)
+    base = d_xy / _sinc(d_th)
     lever = np.minimum(rho[:-1], rho[1:]) + joint_travel
     travel = base[:, None] + d_th[:, None] * lever + joint_travel
     sag = np.zeros(configs.shape[0] - 1)
@@ -163,10 +165,11 @@ def arm_trajectory(body: SafetyBody, command: Command, dt_s: float) -> ArmTrajec
     return ArmTrajectory(times, points, travel, sag)
 
 
-def _sinc(phi: float) -> float:
-    """``sin(phi/2) / (phi/2)``: an arc's chord over its length."""
-    half = 0.5 * phi
-    return float(np.sin(half) / half) if half > 1e-9 else 1.0
+def _sinc(phi: Array) -> Array:
+    """``sin(phi/2) / (phi/2)``: an arc's chord over its length (1 for a straight segment)."""
+    half = 0.5 * np.asarray(phi, float)
+    safe = np.where(half > 1e-9, half, 1.0)
+    return np.asarray(np.where(half > 1e-9, np.sin(safe) / safe, 1.0))
 
 
 def at_times(path: Array, times: Array) -> Array:
