@@ -26,6 +26,7 @@ from qpcoord.world.static import StaticWorld
 
 if TYPE_CHECKING:
     from qpcoord.planning.nlp import LevelPlanner
+    from qpcoord.planning.scp import LevelSCP
 
 #: The reference path starts where the chord leaves this circle around the base (m): way poses
 #: crowded or folded back within it (a chord pushed onto the robot) are not worth reversing to.
@@ -78,26 +79,27 @@ class LevelPlanners:
     step_s: float
     bounds: Array
     settings: PlannerSettings
-    planners: dict[tuple[int, tuple[int, ...]], LevelPlanner] = field(default_factory=dict)
+    planners: dict[tuple[int, tuple[int, ...]], LevelPlanner | LevelSCP] = field(
+        default_factory=dict
+    )
     #: Obstacles within reach that solves left out for want of slots (see LevelPlanner.solve).
     dropped: int = 0
 
     def get(
-        self,
-        level: int,
-        robots: tuple[int, ...],
-        models: tuple[RobotModel, ...],
-        *,
-        soft_obstacles: bool = False,
-    ) -> LevelPlanner:
-        """The planner of one group of bases (``robots``, their indices) of ``level``."""
+        self, level: int, robots: tuple[int, ...], models: tuple[RobotModel, ...]
+    ) -> LevelPlanner | LevelSCP:
+        """The planner of the bases ``robots`` (their indices) of ``level``: IPOPT's NLP for at
+        most ``max_coupled`` of them, sequential convex programming for more."""
         key = (level, robots)
         if key not in self.planners:
-            from qpcoord.planning.nlp import LevelPlanner  # CasADi, only when a level is planned
+            # CasADi, only when a level is planned
+            from qpcoord.planning.nlp import LevelPlanner
+            from qpcoord.planning.scp import LevelSCP
 
-            self.planners[key] = LevelPlanner(
-                models, self.step_s, self.bounds, self.settings, soft_obstacles
-            )
+            if len(robots) <= self.settings.max_coupled:
+                self.planners[key] = LevelPlanner(models, self.step_s, self.bounds, self.settings)
+            else:
+                self.planners[key] = LevelSCP(models, self.step_s, self.bounds, self.settings)
         return self.planners[key]
 
 
@@ -110,21 +112,18 @@ def replan(
 ) -> int:
     """New plans for every level's planned bases, in priority order; returns the failures.
 
-    A level of at most ``max_coupled`` bases is one NLP; a larger one is planned one base at a
-    time in index order (a decomposition: each NLP sees the others' plans, new or previous, as
-    time-indexed obstacles), so that a level of many bases still gets plans.
+    A level of at most ``max_coupled`` bases is one IPOPT NLP; a larger one is planned together
+    by sequential convex programming (:mod:`qpcoord.planning.scp`), so that a level of many
+    bases still gets plans, in time.
     """
-    max_coupled = planners.settings.max_coupled
     failures = 0
     planned: set[int] = set()
     for level in sorted({r.priority for r in robots}):
         mine = [r for r in robots if r.priority == level and r.base is not None]
-        groups = [mine] if len(mine) <= max_coupled else [[r] for r in mine]
-        for group in groups:
-            if group:
-                failures += _plan_group(group, robots, level, planned, static, t_s, planners,
-                                        goal_tolerance_m)  # fmt: skip
-                planned.update(r.index for r in group)
+        if mine:
+            failures += _plan_group(mine, robots, level, planned, static, t_s, planners,
+                                    goal_tolerance_m)  # fmt: skip
+            planned.update(r.index for r in mine)
     return failures
 
 
@@ -179,11 +178,7 @@ def _plan_group(
             for r in group
         ]
     )
-    decomposed = len(group) < sum(r.priority == level and r.base is not None for r in robots)
-    planner = planners.get(
-        level, tuple(r.index for r in group), tuple(r.model for r in group),
-        soft_obstacles=decomposed,
-    )  # fmt: skip
+    planner = planners.get(level, tuple(r.index for r in group), tuple(r.model for r in group))
     plans, stats = planner.solve(t_s, states, controls, refs, headings, goal_in_reach, obstacles)
     planners.dropped += stats.dropped
     for k, r in enumerate(group):

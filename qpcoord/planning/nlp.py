@@ -104,9 +104,6 @@ class LevelPlanner:
     step_s: float
     bounds: Array
     settings: PlannerSettings = field(default_factory=PlannerSettings)
-    #: Clearance to obstacle slots as a penalty (one slack per robot and slot) instead of a
-    #: constraint: for a base planned alone among others' plans, which may leave it no room.
-    soft_obstacles: bool = False
     #: Disc and edge slots (grown by :meth:`solve` when more obstacles are within reach).
     slots: int = 0
     edge_slots: int = 0
@@ -146,7 +143,6 @@ class LevelPlanner:
         obs = [ca.SX.sym(f"obs{k}", 2, N + 1) for k in range(K)]
         obs_r = ca.SX.sym("obs_r", K)
         edges = [ca.SX.sym(f"edge{e}", 4) for e in range(E)]  # a_x, a_y, b_x, b_y
-        slack = [ca.SX.sym(f"S{i}", K + E) for i in range(R)] if self.soft_obstacles else []
 
         cost: Any = 0
         g: list[Any] = []
@@ -187,19 +183,13 @@ class LevelPlanner:
                 for j in range(K):
                     d = p - obs[j][:, k]
                     gap = ca.dot(d, d) - (r + obs_r[j] + s.margin_m) ** 2
-                    if self.soft_obstacles:
-                        gap = gap + slack[i][j]
                     add(gap, 0.0, ca.inf, ("obs", i, j), k)
                 for e in range(E):
                     a, ab = edges[e][:2], edges[e][2:] - edges[e][:2]
                     t = ca.fmin(ca.fmax(ca.dot(p - a, ab) / (ca.dot(ab, ab) + 1e-12), 0.0), 1.0)
                     d = p - (a + t * ab)
                     gap = ca.dot(d, d) - (r + s.margin_m) ** 2
-                    if self.soft_obstacles:
-                        gap = gap + slack[i][K + e]
                     add(gap, 0.0, ca.inf, ("edge", i, e), k)
-            if self.soft_obstacles:
-                cost += s.w_slack * (ca.sum1(slack[i]) + ca.sumsqr(slack[i]))
             pos = X[i][:2, :]
             cost += s.w_ref * ca.sumsqr(pos[:, 1:] - ref[i][:, 1:])
             cost += s.w_goal * ca.sumsqr(pos[:, N] - ref[i][:, N])
@@ -216,10 +206,7 @@ class LevelPlanner:
                     d = X[i][:2, k] - X[j][:2, k]
                     add(ca.dot(d, d) - rr**2, 0.0, ca.inf, ("pair", i, j), k)
 
-        w = ca.vertcat(*[ca.vertcat(ca.vec(X[i]), ca.vec(U[i])) for i in range(R)], *slack)
-        for _ in slack:
-            lbw += [0.0] * (K + E)
-            ubw += [ca.inf] * (K + E)
+        w = ca.vertcat(*[ca.vertcat(ca.vec(X[i]), ca.vec(U[i])) for i in range(R)])
         p = ca.vertcat(
             ca.vec(x0), ca.vec(u0), *[ca.vec(r_) for r_ in ref], ca.vec(heading),
             *[ca.vec(o) for o in obs], obs_r, *edges,
@@ -240,9 +227,7 @@ class LevelPlanner:
                 + [(k, p) for k in range(N) for p in range(2)]
             )
         ]
-        x_keys += [(("S", i), -1, j) for i in range(len(slack)) for j in range(K + E)]
         self._keys = {"g": g_keys, "x": x_keys}
-        self._n_slack = len(slack) * (K + E)
         self._shift_maps: dict[tuple[str, int], Array] = {}
         self._duals: tuple[Array, Array] | None = None
 
@@ -300,7 +285,6 @@ class LevelPlanner:
                     Us = np.vstack([U[shift:], np.zeros((shift, 2))])
                     Xs[0] = start
                     parts.append(np.concatenate([Xs.ravel(), Us.ravel()]))
-                parts.append(np.zeros(self._n_slack))
                 return np.concatenate(parts), (lam_x, lam_g)
         parts = []
         for start, ref in zip(x0, refs, strict=True):
@@ -314,7 +298,6 @@ class LevelPlanner:
             v = np.linalg.norm(d, axis=1) / self.step_s
             U = np.column_stack([v, np.diff(theta) / self.step_s])
             parts.append(np.concatenate([X.ravel(), U.ravel()]))
-        parts.append(np.zeros(self._n_slack))
         return np.concatenate(parts), None
 
     def solve(

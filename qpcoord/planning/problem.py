@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from qpcoord.geometry import Array, closest_on_segments, points_at_arc_lengths
 
@@ -31,9 +32,9 @@ class PlannerSettings:
     w_dw: float = 0.1
     w_heading: float = 5.0
     max_iter: int = 200
-    #: Levels with more bases than this are planned one base at a time (see planning.levels).
+    #: Levels with more bases than this are planned by SCP, not IPOPT (see planning.scp).
     max_coupled: int = 4
-    #: Penalty per unit of slack (m^2) on a soft obstacle clearance (a base planned alone).
+    #: Penalty per metre of a clearance's slack in a large level's SCP (see planning.scp).
     w_slack: float = 1e3
 
 
@@ -77,6 +78,19 @@ class Obstacles:
         edge only if its distance from :math:`x_i` less ``e_i`` (radius plus margin) is at most
         ``travel_i``. Anything else cannot bind within the horizon.
         """
+        disc, edge = self._depths(starts, travel_m, extra_m)
+        return disc.max(axis=1, initial=-np.inf), edge.max(axis=1, initial=-np.inf)
+
+    def reach_by_robot(
+        self, starts: Array, travel_m: Array, extra_m: Array
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """Which discs (K, R) and edges (E, R) are within reach of which robot (see
+        :meth:`reachable`)."""
+        disc, edge = self._depths(starts, travel_m, extra_m)
+        return disc >= 0, edge >= 0
+
+    def _depths(self, starts: Array, travel_m: Array, extra_m: Array) -> tuple[Array, Array]:
+        """How far inside each robot's reach every disc (K, R) and edge (E, R) comes."""
         knots = self.paths.shape[1] - 1
         fraction = np.arange(knots + 1) / max(knots, 1)
         gap = np.linalg.norm(self.paths[:, None] - starts[None, :, None], axis=-1)  # (K, R, N+1)
@@ -85,7 +99,7 @@ class Obstacles:
         closest = closest_on_segments(starts, self.edges[:, 0], self.edges[:, 1])  # (R, E, 2)
         edge_gap = np.linalg.norm(starts[:, None] - closest, axis=-1).T  # (E, R)
         edge = travel_m[None] - (edge_gap - extra_m[None])
-        return disc.max(axis=(1, 2), initial=-np.inf), edge.max(axis=1, initial=-np.inf)
+        return disc.max(axis=2, initial=-np.inf), edge
 
     def within_reach(
         self, starts: Array, travel_m: Array, extra_m: Array, max_slots: int, max_edges: int

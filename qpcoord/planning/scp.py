@@ -1,0 +1,592 @@
+r"""A large priority level of nonholonomic bases planned together by sequential convex programming.
+
+IPOPT on the coupled NLP of :mod:`qpcoord.planning.nlp` grows out of reach beyond a few bases
+(every pair of bases adds ``N`` non-convex rows), and planning the bases one at a time makes ``R``
+NLPs, each against the others' stale plans. A level of more than ``max_coupled`` bases is
+instead planned **together** by sequential convex programming (SCP; Augugliaro, Schoellig and
+D'Andrea, "Generation of collision-free trajectories for a quadrocopter fleet: a sequential
+convex programming approach", IROS 2012): a fixed number of convex QPs, each solved by OSQP,
+each linearised about the previous one's solution.
+
+**The iterate** is every base's controls :math:`\bar u_{ik}` and the states they roll out to
+from the present state, :math:`\bar x_{i,k+1} = F(\bar x_{ik}, \bar u_{ik})` with ``F`` one RK4
+step of the unicycle :math:`\dot x = v\cos\theta, \dot y = v\sin\theta, \dot\theta = \omega`
+(CasADi gives ``F``, its Jacobians and the roll-out). It starts from the previous solution
+shifted by the time elapsed, or from the reference path, made feasible for the drive.
+
+**One QP** in every base's states and controls:
+
+* dynamics linearised about the iterate,
+  :math:`x_{k+1} = F(\bar x_k, \bar u_k) + A_k (x_k - \bar x_k) + B_k (u_k - \bar u_k)`, exact
+  at the iterate;
+* the drive's bounds as in the NLP: :math:`|v| \le v_{max}`, :math:`|\omega| \le
+  \omega_{max}`, the change per knot from the present controls, the skid-steer wheel speeds;
+* a trust region on the heading, :math:`|\theta_k - \bar\theta_k| \le \tau` (the dynamics are
+  non-linear in the heading only);
+* clearances as half-planes tangent to the keep-out discs at the iterate: for bases ``i, j`` at
+  knot ``k`` with :math:`n = (\bar p_i - \bar p_j)/|\bar p_i - \bar p_j|`,
+  :math:`n \cdot (p_i - p_j) \ge r_i + r_j + m`, which implies :math:`|p_i - p_j| \ge r_i +
+  r_j + m` (Cauchy-Schwarz), so the half-plane is an inner approximation of the non-convex set;
+  likewise to disc obstacles on their time-indexed paths, and to a static edge through its
+  point closest to :math:`\bar p` (the edge lies behind that half-plane); and the walls. Each
+  clearance row has its own slack :math:`s \ge 0`, priced :math:`w_{slack}(s + s^2)` (exact L1
+  plus a quadratic), so every QP is feasible even when the iterate is not;
+* the NLP's cost with the goal-heading term :math:`w_\theta (1 - \cos(\theta_N - \theta_g))`
+  replaced by its second-order model at the goal, :math:`\tfrac{w_\theta}{2}(\theta_N -
+  \theta_g)^2`.
+
+**Keep right.** Two unicycles meeting head-on are a fixed point of plain SCP: the half-plane
+normal to the line between them rewards braking, not swerving, and a standing unicycle's
+first-order model cannot move sideways however it turns. Where two bodies close in within
+``HEAD_ON_RAD`` of head-on (fading out up to twice that), the normal is turned by
+``KEEP_RIGHT_RAD``, to each one's right as it heads for the other; a turned unit normal still
+gives an inner approximation, so the rule costs no safety.
+
+**Steps.** A step toward the QP's controls is taken only if it lowers the merit (the NLP's
+cost plus every true clearance's violation priced as the slacks are, on the roll-out), halved
+up to three times otherwise (then the trust region halves; it doubles back after a full step).
+The new controls are rolled out again through ``F``, so a plan is always consistent with the
+model. Only rows that can bind take part: pairs, obstacles, edges and walls
+within reach of the horizon (the robots' top speeds), as for the NLP's slots; nothing within
+reach is left out. OSQP is bounded by iterations (its rho adapted every fixed number of them),
+never by time, and the QPs per replan are fixed (``COLD_ITERATIONS``, ``SCP_ITERATIONS``; fewer
+only when a step changes nothing or none improves), so a plan is the same on any machine. A solve
+fails only when the first QP does.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import osqp
+import scipy.sparse as sp
+from numpy.typing import ArrayLike, NDArray
+
+from qpcoord.geometry import Array, closest_on_segments
+from qpcoord.motion.plan import Plan
+from qpcoord.planning.nlp import SolveStats
+from qpcoord.planning.problem import Obstacles, PlannerSettings
+from qpcoord.robots.model import Drive, RobotModel
+
+#: Convex QPs per replan.
+SCP_ITERATIONS = 4
+#: Convex QPs of a replan that starts from the references, not from a previous solution.
+COLD_ITERATIONS = 12
+#: Trust region on every knot's heading about the iterate (rad).
+HEADING_TRUST_RAD = 0.3
+#: The half-planes between moving bodies are turned by this (rad), so that each passes the
+#: other on its right (see the module docstring).
+KEEP_RIGHT_RAD = 0.3
+#: ... where they close in within this angle of head-on (rad; fading out up to twice it).
+HEAD_ON_RAD = np.pi / 8
+#: Fractions of the step toward a QP's solution tried, longest first, until one improves the
+#: merit (the cost with every clearance's violation priced as the slacks are).
+STEP_FRACTIONS = (1.0, 0.5, 0.25, 0.125)
+#: The iterate counts as converged once no control moves by more than this.
+CONVERGED = 1e-4
+OSQP_SETTINGS: dict[str, Any] = {
+    "eps_abs": 1e-3, "eps_rel": 1e-3, "max_iter": 10000, "polishing": False,
+    "adaptive_rho_interval": 50, "check_termination": 5, "verbose": False,
+}  # fmt: skip
+Index = NDArray[np.intp]
+_ACCEPTED = {osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE}
+
+
+@lru_cache(maxsize=16)
+def unicycle_functions(step_s: float, knots: int) -> tuple[ca.Function, ca.Function]:
+    """``(rollout, linearised)``: the roll-out ``x0 (3,), U (2, N) -> X (3, N)`` of RK4 steps,
+    and ``x (3,), u (2,) -> (F, dF/dx, dF/du)`` of one step."""
+    h = step_s
+    x = ca.SX.sym("x", 3)
+    u = ca.SX.sym("u", 2)
+    f = ca.Function("f", [x, u], [ca.vertcat(u[0] * ca.cos(x[2]), u[0] * ca.sin(x[2]), u[1])])
+    k1 = f(x, u)
+    k2 = f(x + h / 2 * k1, u)
+    k3 = f(x + h / 2 * k2, u)
+    k4 = f(x + h * k3, u)
+    step = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    rk4 = ca.Function("rk4", [x, u], [step])
+    linearised = ca.Function(
+        "linearised", [x, u], [step, ca.jacobian(step, x), ca.jacobian(step, u)]
+    )
+    return rk4.mapaccum(knots), linearised
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """Where each base's states and controls sit in the QP's variable vector."""
+
+    robots: int
+    knots: int
+
+    @property
+    def per_robot(self) -> int:
+        return 3 * (self.knots + 1) + 2 * self.knots
+
+    def state(self, i: ArrayLike, k: ArrayLike, c: ArrayLike) -> Index:
+        """Columns of state component ``c`` of base ``i`` at knot ``k`` (broadcast)."""
+        return np.asarray(np.asarray(i) * self.per_robot + 3 * np.asarray(k) + np.asarray(c))
+
+    def control(self, i: ArrayLike, k: ArrayLike, c: ArrayLike) -> Index:
+        """Columns of control component ``c`` of base ``i`` at knot ``k`` (broadcast)."""
+        base = np.asarray(i) * self.per_robot + 3 * (self.knots + 1)
+        return np.asarray(base + 2 * np.asarray(k) + np.asarray(c))
+
+
+class _Rows:
+    """Linear rows ``lo <= A z <= up`` gathered as triplets, soft ones with their own slack."""
+
+    def __init__(self) -> None:
+        self.rows: list[NDArray[Any]] = []
+        self.cols: list[NDArray[Any]] = []
+        self.vals: list[NDArray[Any]] = []
+        self.lo: list[NDArray[Any]] = []
+        self.up: list[NDArray[Any]] = []
+        self.count = 0
+        #: Soft rows: columns (m, c), values (m, c), lower bounds (m,), rows per slack.
+        self.soft: list[tuple[NDArray[Any], NDArray[Any], NDArray[Any], int]] = []
+
+    def add(self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike, up: ArrayLike) -> None:
+        """Rows with ``cols`` and ``vals`` of shape (m, c), bounds (m,)."""
+        c, v = np.atleast_2d(cols), np.atleast_2d(vals)
+        m = c.shape[0]
+        self.rows.append(np.repeat(self.count + np.arange(m), c.shape[1]))
+        self.cols.append(c.ravel())
+        self.vals.append(v.ravel())
+        self.lo.append(np.broadcast_to(np.asarray(lo, float), (m,)))
+        self.up.append(np.broadcast_to(np.asarray(up, float), (m,)))
+        self.count += m
+
+    def add_soft(self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike, share: int) -> None:
+        """Rows ``vals . z[cols] + s >= lo``, every ``share`` consecutive ones with one slack
+        ``s >= 0`` (added by :meth:`build`)."""
+        c = np.atleast_2d(cols)
+        self.soft.append((c, np.atleast_2d(vals), np.asarray(lo, float), share))
+
+    def build(self, variables: int) -> tuple[sp.csc_matrix, Array, Array, int]:
+        """``(A, lo, up, slacks)``: the slacks are the variables after ``variables``."""
+        slacks = 0
+        for cols, vals, lo, share in self.soft:
+            m = cols.shape[0]
+            s = variables + slacks + np.arange(m) // share
+            self.add(np.column_stack([cols, s]), np.column_stack([vals, np.ones(m)]), lo, np.inf)
+            slacks += -(-m // share)
+        if slacks:
+            s = variables + np.arange(slacks)
+            self.add(s[:, None], np.ones((slacks, 1)), 0.0, np.inf)
+        A = sp.coo_matrix(
+            (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))),
+            shape=(self.count, variables + slacks),
+        ).tocsc()
+        return A, np.concatenate(self.lo), np.concatenate(self.up), slacks
+
+
+class _Session:
+    """The QPs of one replan: OSQP set up once and then updated while the pattern of rows is the
+    same (it is, within a replan: the rows within reach depend on the present states only), each
+    QP started from the last one's primal and dual solution."""
+
+    def __init__(self) -> None:
+        self.solver: osqp.OSQP | None = None
+        self.pattern: tuple[bytes, bytes, tuple[int, int]] | None = None
+        self.y: Array | None = None
+
+    def solve(
+        self, P: sp.csc_matrix, q: Array, A: sp.csc_matrix, lo: Array, up: Array, guess: Array
+    ) -> tuple[Array | None, str]:
+        """The QP's solution (or ``None``) and OSQP's status."""
+        pattern = (A.indices.tobytes(), A.indptr.tobytes(), A.shape)
+        if self.solver is not None and pattern == self.pattern:
+            self.solver.update(q=q, l=lo, u=up, Ax=A.data)
+        else:
+            self.solver = osqp.OSQP(algebra="builtin")
+            self.solver.setup(P=P, q=q, A=A, l=lo, u=up, **OSQP_SETTINGS)
+            self.pattern, self.y = pattern, None
+        if self.y is not None:
+            self.solver.warm_start(x=guess, y=self.y)
+        else:
+            self.solver.warm_start(x=guess)
+        result = self.solver.solve(raise_error=False)
+        if result.info.status_val not in _ACCEPTED or result.x is None:
+            self.solver = self.pattern = self.y = None
+            return None, str(result.info.status)
+        self.y = np.asarray(result.y)
+        return np.asarray(result.x), str(result.info.status)
+
+
+@dataclass
+class LevelSCP:
+    """Every base of one large level planned together (see the module docstring)."""
+
+    models: tuple[RobotModel, ...]
+    step_s: float
+    bounds: Array
+    settings: PlannerSettings = field(default_factory=PlannerSettings)
+    _previous: tuple[float, Array] | None = field(default=None, init=False)
+    _maps: dict[int, ca.Function] = field(default_factory=dict, init=False)
+
+    @property
+    def robots(self) -> int:
+        return len(self.models)
+
+    def solve(
+        self,
+        t0_s: float,
+        states: Array,
+        controls: Array,
+        refs: Array,
+        goal_headings: Array,
+        heading_on: Array,
+        obstacles: Obstacles,
+    ) -> tuple[list[Plan] | None, SolveStats]:
+        """Plans from ``states`` (R, 3) and ``controls`` (R, 2); the arguments are those of
+        :meth:`qpcoord.planning.nlp.LevelPlanner.solve`. ``None`` when the first QP fails."""
+        start = time.perf_counter()
+        N = self.settings.knots
+        rollout, linearised = unicycle_functions(self.step_s, N)
+        U = self._feasible(self._guess(t0_s, states, refs), controls)
+        X = self._rollout(rollout, states, U)
+        problem = (controls, refs, goal_headings, heading_on, obstacles)
+        merit = self._merit(X, U, *problem)
+        trust = HEADING_TRUST_RAD
+        session = _Session()
+        iterations, status, solved = 0, "", False
+        cold = self._previous is None
+        for _ in range(COLD_ITERATIONS if cold else SCP_ITERATIONS):
+            target, status = self._qp(linearised, states, X, U, trust, session, *problem)
+            if target is None:
+                break
+            iterations += 1
+            solved = True
+            for fraction in STEP_FRACTIONS:  # the longest step toward the QP's that improves
+                U_try = self._feasible(U + fraction * (target - U), controls)
+                X_try = self._rollout(rollout, states, U_try)
+                merit_try = self._merit(X_try, U_try, *problem)
+                if merit_try < merit:
+                    break
+            else:
+                break  # no step improves: the iterate is as good as these QPs make it
+            moved = float(np.abs(U_try - U).max())
+            U, X, merit = U_try, X_try, merit_try
+            # The trust region shrinks after a shortened step and grows back after a full one.
+            trust = min(2 * trust, HEADING_TRUST_RAD) if fraction == 1.0 else 0.5 * trust
+            if moved < CONVERGED:
+                break
+        wall_ms = (time.perf_counter() - start) * 1e3
+        stats = SolveStats(solved, status, iterations, wall_ms)
+        if not solved:
+            self._previous = None
+            return None, stats
+        self._previous = (t0_s, U)
+        return [Plan(t0_s, self.step_s, X[i], U[i]) for i in range(self.robots)], stats
+
+    def _guess(self, t0_s: float, states: Array, refs: Array) -> Array:
+        """Controls (R, N, 2): the previous ones shifted by the time elapsed (the last held),
+        else those that run each base along its reference path."""
+        N, h = self.settings.knots, self.step_s
+        if self._previous is not None:
+            t_prev, U_prev = self._previous
+            shift = round((t0_s - t_prev) / h)
+            if 0 <= shift < N:
+                return np.concatenate([U_prev[:, shift:], np.repeat(U_prev[:, -1:], shift, 1)], 1)
+        d = np.diff(refs, axis=1)  # (R, N, 2)
+        length = np.linalg.norm(d, axis=-1)
+        heading = np.where(length > 1e-6, np.arctan2(d[..., 1], d[..., 0]), np.nan)
+        heading[:, 0] = np.where(np.isnan(heading[:, 0]), states[:, 2], heading[:, 0])
+        for k in range(1, N):  # where the reference stands still, keep the heading
+            heading[:, k] = np.where(np.isnan(heading[:, k]), heading[:, k - 1], heading[:, k])
+        heading = np.unwrap(np.concatenate([states[:, 2:3], heading], axis=1), axis=1)
+        return np.stack([length / h, np.diff(heading, axis=1) / h], axis=-1)
+
+    def _feasible(self, U: Array, present: Array) -> Array:
+        """``U`` (R, N, 2) made to meet the drive's bounds knot by knot: each control moved from
+        the one before (the present one first, which meets them) toward its target as far as
+        the change bounds and then the drive's polygon allow."""
+        h = self.step_s
+        G, g = self._drive_polygon()  # (R, 6, 2), (R, 6)
+        step = np.array([[m.a_max_mps2 * h, m.alpha_max_radps2 * h] for m in self.models])
+        out = np.empty_like(U)
+        prev = present.astype(float)
+        for k in range(U.shape[1]):
+            target = np.clip(U[:, k], prev - step, prev + step)
+            direction = target - prev
+            slack = g - np.einsum("rcd,rd->rc", G, prev)
+            rate = np.einsum("rcd,rd->rc", G, direction)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                limits = np.where(rate > 1e-12, np.maximum(slack, 0.0) / rate, np.inf)
+            fraction = np.clip(limits.min(axis=1), 0.0, 1.0)
+            prev = prev + fraction[:, None] * direction
+            out[:, k] = prev
+        return out
+
+    def _drive_polygon(self) -> tuple[Array, Array]:
+        """``G u <= g`` of every base: speed bounds, and the wheel speeds of skid steer."""
+        G, g = [], []
+        for m in self.models:
+            rows: list[list[float]] = [[1, 0], [-1, 0], [0, 1], [0, -1]]
+            bound = [m.v_max_mps, m.v_max_mps, m.omega_max_radps, m.omega_max_radps]
+            half = m.track_m / 2.0
+            if m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps):
+                rows += [[1, half], [-1, -half], [1, -half], [-1, half]]
+                bound += [m.wheel_speed_max_mps] * 4
+            else:  # the box again: every base has the same number of rows
+                rows += rows
+                bound += bound
+            G.append(rows)
+            g.append(bound)
+        return np.array(G, float), np.array(g, float)
+
+    def _rollout(self, rollout: ca.Function, states: Array, U: Array) -> Array:
+        """States (R, N+1, 3) that ``U`` (R, N, 2) drives the bases to from ``states``."""
+        X = np.empty((U.shape[0], U.shape[1] + 1, 3))
+        for i in range(U.shape[0]):
+            X[i, 0] = states[i]
+            X[i, 1:] = np.asarray(rollout(states[i], U[i].T)).T
+        return X
+
+    def _qp(
+        self,
+        linearised: ca.Function,
+        states: Array,
+        X: Array,
+        U: Array,
+        trust_rad: float,
+        session: _Session,
+        controls: Array,
+        refs: Array,
+        goal_headings: Array,
+        heading_on: Array,
+        obstacles: Obstacles,
+    ) -> tuple[Array | None, str]:
+        """One convex QP about the iterate ``(X, U)``; its controls (R, N, 2), or ``None``."""
+        s, h = self.settings, self.step_s
+        R, N = self.robots, s.knots
+        lay = _Layout(R, N)
+        n = R * lay.per_robot
+        rows = _Rows()
+        i_all, k_all = np.arange(R), np.arange(N)
+        c3 = np.arange(3)
+        # Present states.
+        rows.add(lay.state(i_all[:, None], 0, c3).reshape(-1, 1), np.ones((3 * R, 1)),
+                 states.ravel(), states.ravel())  # fmt: skip
+        # Dynamics linearised about the iterate: x_{k+1} - A x_k - B u_k = F - A xb - B ub.
+        if R * N not in self._maps:
+            self._maps[R * N] = linearised.map(R * N)
+        xb, ub = X[:, :-1].reshape(-1, 3), U.reshape(-1, 2)
+        F, A, B = (np.asarray(v) for v in self._maps[R * N](xb.T, ub.T))
+        A = A.reshape(3, -1, 3).transpose(1, 0, 2)  # (R N, 3, 3)
+        B = B.reshape(3, -1, 2).transpose(1, 0, 2)  # (R N, 3, 2)
+        rhs = F.T - np.einsum("mab,mb->ma", A, xb) - np.einsum("mab,mb->ma", B, ub)
+        ii, kk = np.repeat(i_all, N), np.tile(k_all, R)
+        cols = np.concatenate(
+            [
+                lay.state(ii[:, None, None], kk[:, None, None] + 1, c3[None, :, None]),
+                np.broadcast_to(lay.state(ii[:, None, None], kk[:, None, None], c3), (R * N, 3, 3)),
+                np.broadcast_to(
+                    lay.control(ii[:, None, None], kk[:, None, None], np.arange(2)), (R * N, 3, 2)
+                ),
+            ],
+            axis=2,
+        )
+        vals = np.concatenate([np.ones((R * N, 3, 1)), -A, -B], axis=2)
+        rows.add(cols.reshape(-1, 6), vals.reshape(-1, 6), rhs.ravel(), rhs.ravel())
+        # The drive: bounds, change per knot from the present controls, skid-steer wheels.
+        G, g = self._drive_polygon()
+        cu = lay.control(i_all[:, None, None], k_all[None, :, None], np.arange(2))  # (R, N, 2)
+        skid = np.array([m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps)
+                         for m in self.models])  # fmt: skip
+        for c in range(G.shape[1]):
+            mine = i_all if c < 4 else i_all[skid]  # the others' last rows repeat the box
+            rows.add(cu[mine].reshape(-1, 2), np.repeat(G[mine, c], N, axis=0), -np.inf,
+                     np.repeat(g[mine, c], N))  # fmt: skip
+        step = np.array([[m.a_max_mps2 * h, m.alpha_max_radps2 * h] for m in self.models])
+        for c in range(2):
+            first = cu[:, 0, c]
+            rows.add(first[:, None], np.ones((R, 1)), controls[:, c] - step[:, c],
+                     controls[:, c] + step[:, c])  # fmt: skip
+            later = np.stack([cu[:, 1:, c], cu[:, :-1, c]], axis=-1).reshape(-1, 2)
+            rows.add(later, np.tile([1.0, -1.0], (later.shape[0], 1)),
+                     -np.repeat(step[:, c], N - 1), np.repeat(step[:, c], N - 1))  # fmt: skip
+        # Trust region on the headings.
+        theta = lay.state(i_all[:, None], np.arange(1, N + 1)[None], 2).reshape(-1, 1)
+        rows.add(theta, np.ones_like(theta, dtype=float),
+                 X[:, 1:, 2].ravel() - trust_rad, X[:, 1:, 2].ravel() + trust_rad)  # fmt: skip
+        self._clearance_rows(rows, lay, states, X, obstacles)
+        A_qp, lo, up, slacks = rows.build(n)
+        P, q = self._cost(lay, controls, refs, goal_headings, heading_on, slacks)
+        guess = np.concatenate([np.concatenate([X[i].ravel(), U[i].ravel()]) for i in range(R)])
+        z, status = session.solve(P, q, A_qp, lo, up, np.concatenate([guess, np.zeros(slacks)]))
+        if z is None:
+            return None, status
+        U_new = z[lay.control(i_all[:, None, None], k_all[None, :, None], np.arange(2))]
+        return U_new, status
+
+    def _clearance_rows(
+        self, rows: _Rows, lay: _Layout, states: Array, X: Array, obstacles: Obstacles
+    ) -> None:
+        """Soft half-plane rows for every pair, obstacle, edge and wall within reach."""
+        s = self.settings
+        R, N = self.robots, s.knots
+        radius = np.array([m.radius_m for m in self.models])
+        travel = np.array([m.v_max_mps for m in self.models]) * self.step_s * N
+        k = np.arange(1, N + 1)
+        p = X[:, 1:, :2]  # (R, N, 2)
+        vel = np.diff(X[:, :, :2], axis=1)  # motion into each knot (R, N, 2)
+        px = lay.state(np.arange(R)[:, None], k[None], 0)  # (R, N) column of x; y is +1
+        # Pairs of bases.
+        gap = np.linalg.norm(states[:, None, :2] - states[None, :, :2], axis=-1)
+        need = radius[:, None] + radius[None] + s.margin_m
+        ii, jj = np.nonzero(np.triu(gap - need <= travel[:, None] + travel[None], 1))
+        if ii.size:
+            n_vec = _keep_right(_unit(p[ii] - p[jj]), vel[ii] - vel[jj])  # (pairs, N, 2)
+            cols = np.stack([px[ii], px[ii] + 1, px[jj], px[jj] + 1], axis=-1)
+            vals = np.concatenate([n_vec, -n_vec], axis=-1)
+            lo = np.repeat(need[ii, jj], N)
+            rows.add_soft(cols.reshape(-1, 4), vals.reshape(-1, 4), lo, 1)
+        # Discs on time-indexed paths.
+        extra = radius + s.margin_m
+        discs, edges = obstacles.reach_by_robot(states[:, :2], travel, extra)
+        for o, i in zip(*np.nonzero(discs), strict=True):
+            centre = obstacles.paths[o, 1:]  # (N, 2)
+            n_vec = _keep_right(_unit(p[i] - centre), vel[i] - np.diff(obstacles.paths[o], axis=0))
+            lo = radius[i] + obstacles.radii_m[o] + s.margin_m + np.einsum("kd,kd->k", n_vec,
+                                                                           centre)  # fmt: skip
+            rows.add_soft(np.stack([px[i], px[i] + 1], axis=-1), n_vec, lo, 1)
+        # Static edges, through the point of each closest to the iterate.
+        for e, i in zip(*np.nonzero(edges), strict=True):
+            a, b = obstacles.edges[e]
+            closest = closest_on_segments(p[i], a[None], b[None])[:, 0]
+            n_vec = _unit(p[i] - closest, fallback=_left_normal(a, b))
+            lo = extra[i] + np.einsum("kd,kd->k", n_vec, closest)
+            rows.add_soft(np.stack([px[i], px[i] + 1], axis=-1), n_vec, lo, 1)
+        # Walls.
+        low, high = self.bounds[:2], self.bounds[2:]
+        for i in range(R):
+            for c in range(2):
+                if states[i, c] - (low[c] + radius[i]) <= travel[i]:
+                    lo = np.full(N, low[c] + radius[i])
+                    rows.add_soft(px[i][:, None] + c, np.ones((N, 1)), lo, 1)
+                if (high[c] - radius[i]) - states[i, c] <= travel[i]:
+                    lo = np.full(N, radius[i] - high[c])
+                    rows.add_soft(px[i][:, None] + c, -np.ones((N, 1)), lo, 1)
+
+    def _merit(
+        self,
+        X: Array,
+        U: Array,
+        controls: Array,
+        refs: Array,
+        goal_headings: Array,
+        heading_on: Array,
+        obstacles: Obstacles,
+    ) -> float:
+        """The NLP's cost of ``(X, U)`` plus every clearance's violation ``v`` (pairs, discs,
+        edges, walls, at every knot) priced :math:`w_{slack}(v + v^2)`."""
+        s = self.settings
+        radius = np.array([m.radius_m for m in self.models])
+        p = X[:, 1:, :2]
+        cost = s.w_ref * float(np.sum((p - refs[:, 1:]) ** 2))
+        cost += s.w_goal * float(np.sum((p[:, -1] - refs[:, -1]) ** 2))
+        dU = np.diff(np.concatenate([controls[:, None], U], axis=1), axis=1)
+        cost += s.w_dv * float(np.sum(dU[..., 0] ** 2)) + s.w_dw * float(np.sum(dU[..., 1] ** 2))
+        cost += s.w_heading * float(np.sum(heading_on * (1 - np.cos(X[:, -1, 2] - goal_headings))))
+        need = radius[:, None] + radius[None] + s.margin_m
+        gap = np.linalg.norm(p[:, None] - p[None], axis=-1)  # (R, R, N)
+        pair = np.triu(np.ones((self.robots, self.robots), bool), 1)
+        violations = [(need[:, :, None] - gap)[pair]]
+        if obstacles.radii_m.size:
+            d = np.linalg.norm(p[None] - obstacles.paths[:, None, 1:], axis=-1)  # (K, R, N)
+            need_o = obstacles.radii_m[:, None, None] + radius[None, :, None] + s.margin_m
+            violations.append(need_o - d)
+        for a, b in obstacles.edges:
+            closest = closest_on_segments(p.reshape(-1, 2), a[None], b[None])[:, 0]
+            d = np.linalg.norm(p.reshape(-1, 2) - closest, axis=-1).reshape(p.shape[:2])
+            violations.append(radius[:, None] + s.margin_m - d)
+        low, high = self.bounds[:2], self.bounds[2:]
+        violations += [low + radius[:, None, None] - p, p - (high - radius[:, None, None])]
+        v = np.concatenate([np.maximum(x, 0.0).ravel() for x in violations])
+        return cost + s.w_slack * float(np.sum(v + v**2))
+
+    def _cost(
+        self,
+        lay: _Layout,
+        controls: Array,
+        refs: Array,
+        goal_headings: Array,
+        heading_on: Array,
+        slacks: int,
+    ) -> tuple[sp.csc_matrix, Array]:
+        """``(P, q)`` of ``z' P z / 2 + q' z``: the NLP's cost (see the module docstring)."""
+        s = self.settings
+        R, N = self.robots, s.knots
+        n = R * lay.per_robot
+        diag = np.zeros(n + slacks)
+        q = np.zeros(n + slacks)
+        off_rows: list[Index] = []
+        off_cols: list[Index] = []
+        off_vals: list[Array] = []
+        for i in range(R):
+            w = np.full(N, s.w_ref)
+            w[-1] += s.w_goal
+            for c in range(2):
+                col = lay.state(i, np.arange(1, N + 1), c)
+                diag[col] += 2 * w
+                q[col] -= 2 * w * refs[i, 1:, c]
+            if heading_on[i]:
+                theta_n = int(lay.state(i, N, 2))
+                diag[theta_n] += s.w_heading
+                q[theta_n] -= s.w_heading * goal_headings[i]
+            for c, weight in enumerate((s.w_dv, s.w_dw)):
+                col = lay.control(i, np.arange(N), c)
+                # weight * sum_k (u_k - u_{k-1})^2 with u_{-1} the present control
+                d = np.full(N, 4 * weight)
+                d[-1] = 2 * weight
+                diag[col] += d
+                q[col[0]] -= 2 * weight * controls[i, c]
+                off_rows.append(col[:-1])
+                off_cols.append(col[1:])
+                off_vals.append(np.full(N - 1, -2 * weight))
+        diag[n:] = 2 * s.w_slack
+        q[n:] = s.w_slack
+        size = n + slacks
+        P = sp.coo_matrix(
+            (
+                np.concatenate([diag, *off_vals]),
+                (np.concatenate([np.arange(size), *off_rows]),
+                 np.concatenate([np.arange(size), *off_cols])),
+            ),
+            shape=(size, size),
+        ).tocsc()  # fmt: skip
+        return P, q
+
+
+def _unit(d: Array, fallback: Array | None = None) -> Array:
+    """``d`` (..., 2) normalised; where it vanishes, ``fallback`` (or the x axis)."""
+    norm = np.linalg.norm(d, axis=-1, keepdims=True)
+    default = np.array([1.0, 0.0]) if fallback is None else fallback
+    return np.where(norm > 1e-9, d / np.where(norm > 1e-9, norm, 1.0), default)
+
+
+def _keep_right(n: Array, closing: Array) -> Array:
+    """Normals ``n`` (..., 2) from the other body to this one, turned counter-clockwise (to
+    this one's right as it heads for the other) by ``KEEP_RIGHT_RAD`` where the two close in
+    head-on: ``closing`` (..., 2), this one's motion relative to the other's, within
+    ``HEAD_ON_RAD`` of ``-n``; by less up to twice that, not at all beyond."""
+    speed = np.linalg.norm(closing, axis=-1)
+    cos = -np.einsum("...d,...d->...", n, closing) / np.where(speed > 1e-9, speed, 1.0)
+    angle = np.arccos(np.clip(cos, -1.0, 1.0))
+    weight = np.clip(2.0 - angle / HEAD_ON_RAD, 0.0, 1.0) * (speed > 1e-9)
+    turn = KEEP_RIGHT_RAD * weight
+    c, s = np.cos(turn), np.sin(turn)
+    return np.stack([c * n[..., 0] - s * n[..., 1], s * n[..., 0] + c * n[..., 1]], axis=-1)
+
+
+def _left_normal(a: Array, b: Array) -> Array:
+    """The unit normal to the left of the edge ``a b``."""
+    d = b - a
+    return np.asarray(np.array([-d[1], d[0]]) / max(float(np.linalg.norm(d)), 1e-12))

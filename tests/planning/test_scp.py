@@ -1,0 +1,195 @@
+"""A large level planned by sequential convex programming, checked against the model, its
+bounds, its clearances and IPOPT's coupled NLP (the oracle)."""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+
+from qpcoord.geometry import polygon_distance
+from qpcoord.motion.base import BaseState
+from qpcoord.motion.plan import Plan
+from qpcoord.motion.tracked import TrackedBase
+from qpcoord.planning.levels import LevelPlanners, PlanningRobot, replan
+from qpcoord.planning.nlp import LevelPlanner
+from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
+from qpcoord.planning.scp import LevelSCP
+from qpcoord.results.metrics import pair_clearance
+from qpcoord.robots.catalog import CATALOG
+from qpcoord.robots.model import RobotModel
+from tests.planning.test_nlp import unicycle_exact
+
+BOUNDS = np.array([-5.0, -5.0, 5.0, 5.0])
+H = 0.1
+N = 30
+SETTINGS = PlannerSettings(knots=N, obstacle_slots=2)
+
+
+def swap(
+    bases: int, radius_m: float = 1.6
+) -> tuple[tuple[RobotModel, ...], np.ndarray, np.ndarray]:
+    """Skid-steer and differential bases on a circle, each to the opposite point: every
+    straight reference runs through the centre, through all the others'."""
+    kinds = ("bullwinkle", "scout2", "peoplebot")
+    models = tuple(CATALOG[kinds[i % 3]] for i in range(bases))
+    angles = 2 * np.pi * np.arange(bases) / bases + 0.2
+    starts = np.stack([radius_m * np.cos(angles), radius_m * np.sin(angles), angles + np.pi], 1)
+    refs = np.stack(
+        [
+            reference_path(np.stack([s[:2], -s[:2]]), 0.8 * m.v_max_mps, H, N)
+            for s, m in zip(starts, models, strict=True)
+        ]
+    )
+    return models, starts, refs
+
+
+def plans_of(planner: LevelPlanner | LevelSCP, bases: int, obstacles: Obstacles) -> list[Plan]:
+    _, starts, refs = swap(bases)
+    plans, stats = planner.solve(
+        0.0, starts, np.zeros((bases, 2)), refs, np.zeros(bases), np.zeros(bases), obstacles
+    )
+    assert plans is not None, stats
+    return plans
+
+
+@cache
+def scp_swap() -> tuple[list[Plan], tuple[RobotModel, ...]]:
+    """The SCP's plans for two bases swapping head-on, from a cold start."""
+    models, _, _ = swap(2)
+    return plans_of(LevelSCP(models, H, BOUNDS, SETTINGS), 2, Obstacles.empty(N)), models
+
+
+def test_scp_plans_obey_the_unicycle_and_every_bound() -> None:
+    plans, models = scp_swap()
+    for plan, m in zip(plans, models, strict=True):
+        for k in range(N):
+            v, w = plan.inputs[k]
+            np.testing.assert_allclose(
+                unicycle_exact(plan.states[k], v, w, H), plan.states[k + 1], atol=1e-5
+            )
+        v, w = plan.inputs[:, 0], plan.inputs[:, 1]
+        tol = 1e-9
+        assert np.all(np.abs(v) <= m.v_max_mps + tol)
+        assert np.all(np.abs(w) <= m.omega_max_radps + tol)
+        dv, dw = np.diff(np.concatenate([[0.0], v])), np.diff(np.concatenate([[0.0], w]))
+        assert np.all(np.abs(dv) <= m.a_max_mps2 * H + tol)
+        assert np.all(np.abs(dw) <= m.alpha_max_radps2 * H + tol)
+        if np.isfinite(m.wheel_speed_max_mps):
+            assert np.all(np.abs(v) + np.abs(w) * m.track_m / 2 <= m.wheel_speed_max_mps + tol)
+
+
+def plan_cost(plans: list[Plan], refs: np.ndarray) -> float:
+    """The NLP's cost of ``plans`` (no goal heading)."""
+    s = SETTINGS
+    total = 0.0
+    for p, ref in zip(plans, refs, strict=True):
+        total += s.w_ref * float(np.sum((p.states[1:, :2] - ref[1:]) ** 2))
+        total += s.w_goal * float(np.sum((p.states[-1, :2] - ref[-1]) ** 2))
+        du = np.diff(np.vstack([np.zeros(2), p.inputs]), axis=0)
+        total += s.w_dv * float(np.sum(du[:, 0] ** 2)) + s.w_dw * float(np.sum(du[:, 1] ** 2))
+    return total
+
+
+def test_scp_is_as_good_as_the_coupled_nlp_where_bases_cross() -> None:
+    """Two bases crossing at right angles with a higher-priority robot crossing both (the
+    NLP's own test scene): the SCP's plans keep apart as IPOPT's do, and their cost is within
+    10 % of IPOPT's optimum."""
+    models = (CATALOG["bullwinkle"], CATALOG["scout2"])
+    starts = np.array([[-1.5, 0.0, 0.0], [0.0, -1.5, np.pi / 2]])
+    goals = np.array([[2.0, 0.0], [0.0, 2.0]])
+    refs = np.stack(
+        [
+            reference_path(np.stack([s[:2], g]), 0.8 * m.v_max_mps, H, N)
+            for s, g, m in zip(starts, goals, models, strict=True)
+        ]
+    )
+    obstacle = Obstacles(np.linspace([1.0, -1.0], [-1.0, 1.0], N + 1)[None], np.array([0.3]))
+    radii = np.array([models[0].radius_m, models[1].radius_m, 0.3])
+    costs = []
+    for planner in (LevelSCP(models, H, BOUNDS, SETTINGS), LevelPlanner(models, H, BOUNDS,
+                                                                         SETTINGS)):  # fmt: skip
+        plans, stats = planner.solve(
+            0.0, starts, np.zeros((2, 2)), refs, np.zeros(2), np.zeros(2), obstacle
+        )
+        assert plans is not None, stats
+        paths = np.stack([p.states[:, :2] for p in plans] + [obstacle.paths[0]], axis=1)
+        assert pair_clearance(paths, radii).min() >= 0.0
+        costs.append(plan_cost(plans, refs))
+    assert costs[0] <= 1.10 * costs[1], costs
+    assert costs[1] > 1.0  # the obstacle and the other base cost something
+
+
+def test_bases_meeting_head_on_pass_each_other_over_replans() -> None:
+    """Two bases swapping head-on, replanned every 0.5 s along their last plans: the SCP's
+    half-planes between moving bodies are turned so that each keeps to its right, so the pair
+    does not stop nose to nose (a first-order model of a standing unicycle cannot move sideways)
+    but passes, apart at every knot of every plan."""
+    models, starts, _ = swap(2)
+    planner = LevelSCP(models, H, BOUNDS, SETTINGS)
+    states, controls = starts.copy(), np.zeros((2, 2))
+    radii = np.array([m.radius_m for m in models])
+    for k in range(16):
+        t = 0.5 * k
+        refs = np.stack(
+            [
+                reference_path(np.stack([x[:2], -s[:2]]), 0.8 * m.v_max_mps, H, N)
+                for x, s, m in zip(states, starts, models, strict=True)
+            ]
+        )
+        plans, stats = planner.solve(
+            t, states, controls, refs, np.zeros(2), np.zeros(2), Obstacles.empty(N)
+        )
+        assert plans is not None, stats
+        paths = np.stack([p.states[:, :2] for p in plans], axis=1)
+        assert pair_clearance(paths, radii).min() >= 0.0
+        states = np.array([p.state_at(t + 0.5) for p in plans])
+        controls = np.array([p.input_at(t + 0.5) for p in plans])
+    # Each is past the other, on the far half of the line it started on.
+    along = np.einsum("rd,rd->r", states[:, :2], starts[:, :2])
+    assert np.all(along < 0.0), along
+
+
+def test_scp_keeps_clear_of_a_moving_disc_and_a_wall() -> None:
+    models, _, _ = swap(2)
+    crossing = np.linspace([1.2, -1.2], [-1.2, 1.2], N + 1)[None]
+    wall = np.array([[-0.1, -3.0], [0.1, -3.0], [0.1, -0.9], [-0.1, -0.9]])
+    obstacles = Obstacles(
+        crossing, np.array([0.3]), np.stack([wall, np.roll(wall, -1, axis=0)], axis=1)
+    )
+    plans = plans_of(LevelSCP(models, H, BOUNDS, SETTINGS), 2, obstacles)
+    for p, m in zip(plans, models, strict=True):
+        disc = np.linalg.norm(p.states[:, :2] - crossing[0], axis=1) - 0.3 - m.radius_m
+        assert disc.min() >= 0.0, disc.min()
+        d, _ = polygon_distance(p.states[:, :2], wall)
+        assert d.min() >= m.radius_m, d.min()
+
+
+def test_scp_is_deterministic() -> None:
+    models, _, _ = swap(6)
+    a = plans_of(LevelSCP(models, H, BOUNDS, SETTINGS), 6, Obstacles.empty(N))
+    b = plans_of(LevelSCP(models, H, BOUNDS, SETTINGS), 6, Obstacles.empty(N))
+    for p, q in zip(a, b, strict=True):
+        assert np.array_equal(p.states, q.states) and np.array_equal(p.inputs, q.inputs)
+
+
+def test_a_large_level_is_planned_together_and_kept_apart() -> None:
+    """Eight bases of one level through the centre at once (above ``max_coupled``): one SCP
+    for all, no failure, every pair apart at every knot, and every base on its way."""
+    models, starts, _ = swap(8, radius_m=2.5)
+    robots = [
+        PlanningRobot(i, 1, m, BaseState(*s), np.stack([s[:2], -s[:2]]), 0.0, base=TrackedBase(m))
+        for i, (m, s) in enumerate(zip(models, starts, strict=True))
+    ]
+    planners = LevelPlanners(H, BOUNDS, SETTINGS)
+    failures = replan(robots, Obstacles.empty(N), 0.0, planners, 0.1)
+    assert failures == 0
+    assert [type(p) for p in planners.planners.values()] == [LevelSCP]
+    paths = np.stack([r.base.plan.states[:, :2] for r in robots if r.base and r.base.plan], 1)
+    radii = np.array([m.radius_m for m in models])
+    assert pair_clearance(paths, radii).min() >= 0.0
+    # From 2 |s| away from the goal -s.
+    progress = 2 * np.linalg.norm(starts[:, :2], axis=1) - np.linalg.norm(
+        paths[-1] + starts[:, :2], axis=1
+    )
+    assert np.all(progress > 0.3), progress
