@@ -10,9 +10,10 @@ or 3 higher-priority robots moving across the area:
 
 Then levels of 10 and 20 Scouts swapping across a circle (the ``circle`` family, one priority
 level), planned as a run plans them (:func:`qpcoord.planning.levels.replan`: more than four bases
-are planned one at a time, each seeing the others' plans): the wall time of one replan of the
-whole level, median and largest over ``LEVEL_REPLANS`` replans ``SHIFT`` sampling times apart,
-with the robots driven along their plans in between, and the replans that failed.
+are planned together by sequential convex programming, :mod:`qpcoord.planning.scp`): the wall
+time of one replan of the whole level, median and largest over ``LEVEL_REPLANS`` replans
+``SHIFT`` sampling times apart, with the robots driven along their plans in between, and the
+replans that failed.
 
 Run: ``python benchmarks/base_planner.py``. Targets: warm replan <= 10 ms for one base, 50 knots
 and 3 moving obstacles; <= 100 ms for a level of 10 bases.
