@@ -139,17 +139,19 @@ class _Layout:
 
 
 class _Rows:
-    """Linear rows ``lo <= A z <= up`` gathered as triplets, soft ones with their own slack."""
+    """Linear rows ``lo <= A z <= up`` gathered as triplets; clearance rows the iterate ``z``
+    violates are soft, with a slack each."""
 
-    def __init__(self) -> None:
+    def __init__(self, iterate: Array) -> None:
+        self.iterate = iterate
         self.rows: list[NDArray[Any]] = []
         self.cols: list[NDArray[Any]] = []
         self.vals: list[NDArray[Any]] = []
         self.lo: list[NDArray[Any]] = []
         self.up: list[NDArray[Any]] = []
         self.count = 0
-        #: Soft rows: columns (m, c), values (m, c), lower bounds (m,), rows per slack.
-        self.soft: list[tuple[NDArray[Any], NDArray[Any], NDArray[Any], int]] = []
+        #: Soft rows: columns (m, c), values (m, c), lower bounds (m,).
+        self.soft: list[tuple[NDArray[Any], NDArray[Any], NDArray[Any]]] = []
 
     def add(self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike, up: ArrayLike) -> None:
         """Rows with ``cols`` and ``vals`` of shape (m, c), bounds (m,)."""
@@ -162,20 +164,25 @@ class _Rows:
         self.up.append(np.broadcast_to(np.asarray(up, float), (m,)))
         self.count += m
 
-    def add_soft(self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike, share: int) -> None:
-        """Rows ``vals . z[cols] + s >= lo``, every ``share`` consecutive ones with one slack
-        ``s >= 0`` (added by :meth:`build`)."""
-        c = np.atleast_2d(cols)
-        self.soft.append((c, np.atleast_2d(vals), np.asarray(lo, float), share))
+    def add_clearance(self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike) -> None:
+        """Rows ``vals . z[cols] >= lo``: hard where the iterate meets them (so it is feasible
+        for every hard row), else ``vals . z[cols] + s >= lo`` with a slack ``s >= 0`` each
+        (added by :meth:`build`)."""
+        c, v = np.atleast_2d(cols), np.atleast_2d(vals)
+        bound = np.broadcast_to(np.asarray(lo, float), (c.shape[0],))
+        met = np.einsum("mc,mc->m", v, self.iterate[c]) >= bound
+        self.add(c[met], v[met], bound[met], np.inf)
+        if not met.all():
+            self.soft.append((c[~met], v[~met], bound[~met]))
 
     def build(self, variables: int) -> tuple[sp.csc_matrix, Array, Array, int]:
         """``(A, lo, up, slacks)``: the slacks are the variables after ``variables``."""
         slacks = 0
-        for cols, vals, lo, share in self.soft:
+        for cols, vals, lo in self.soft:
             m = cols.shape[0]
-            s = variables + slacks + np.arange(m) // share
+            s = variables + slacks + np.arange(m)
             self.add(np.column_stack([cols, s]), np.column_stack([vals, np.ones(m)]), lo, np.inf)
-            slacks += -(-m // share)
+            slacks += m
         if slacks:
             s = variables + np.arange(slacks)
             self.add(s[:, None], np.ones((slacks, 1)), 0.0, np.inf)
@@ -368,7 +375,8 @@ class LevelSCP:
         R, N = self.robots, s.knots
         lay = _Layout(R, N)
         n = R * lay.per_robot
-        rows = _Rows()
+        guess = np.concatenate([np.concatenate([X[i].ravel(), U[i].ravel()]) for i in range(R)])
+        rows = _Rows(guess)
         i_all, k_all = np.arange(R), np.arange(N)
         c3 = np.arange(3)
         # Present states.
@@ -419,7 +427,6 @@ class LevelSCP:
         self._clearance_rows(rows, lay, states, X, obstacles)
         A_qp, lo, up, slacks = rows.build(n)
         P, q = self._cost(lay, controls, refs, goal_headings, heading_on, slacks)
-        guess = np.concatenate([np.concatenate([X[i].ravel(), U[i].ravel()]) for i in range(R)])
         z, status = session.solve(P, q, A_qp, lo, up, np.concatenate([guess, np.zeros(slacks)]))
         if z is None:
             return None, status
@@ -447,7 +454,7 @@ class LevelSCP:
             cols = np.stack([px[ii], px[ii] + 1, px[jj], px[jj] + 1], axis=-1)
             vals = np.concatenate([n_vec, -n_vec], axis=-1)
             lo = np.repeat(need[ii, jj], N)
-            rows.add_soft(cols.reshape(-1, 4), vals.reshape(-1, 4), lo, 1)
+            rows.add_clearance(cols.reshape(-1, 4), vals.reshape(-1, 4), lo)
         # Discs on time-indexed paths.
         extra = radius + s.margin_m
         discs, edges = obstacles.reach_by_robot(states[:, :2], travel, extra)
@@ -456,24 +463,24 @@ class LevelSCP:
             n_vec = _keep_right(_unit(p[i] - centre), vel[i] - np.diff(obstacles.paths[o], axis=0))
             lo = radius[i] + obstacles.radii_m[o] + s.margin_m + np.einsum("kd,kd->k", n_vec,
                                                                            centre)  # fmt: skip
-            rows.add_soft(np.stack([px[i], px[i] + 1], axis=-1), n_vec, lo, 1)
+            rows.add_clearance(np.stack([px[i], px[i] + 1], axis=-1), n_vec, lo)
         # Static edges, through the point of each closest to the iterate.
         for e, i in zip(*np.nonzero(edges), strict=True):
             a, b = obstacles.edges[e]
             closest = closest_on_segments(p[i], a[None], b[None])[:, 0]
             n_vec = _unit(p[i] - closest, fallback=_left_normal(a, b))
             lo = extra[i] + np.einsum("kd,kd->k", n_vec, closest)
-            rows.add_soft(np.stack([px[i], px[i] + 1], axis=-1), n_vec, lo, 1)
+            rows.add_clearance(np.stack([px[i], px[i] + 1], axis=-1), n_vec, lo)
         # Walls.
         low, high = self.bounds[:2], self.bounds[2:]
         for i in range(R):
             for c in range(2):
                 if states[i, c] - (low[c] + radius[i]) <= travel[i]:
                     lo = np.full(N, low[c] + radius[i])
-                    rows.add_soft(px[i][:, None] + c, np.ones((N, 1)), lo, 1)
+                    rows.add_clearance(px[i][:, None] + c, np.ones((N, 1)), lo)
                 if (high[c] - radius[i]) - states[i, c] <= travel[i]:
                     lo = np.full(N, radius[i] - high[c])
-                    rows.add_soft(px[i][:, None] + c, -np.ones((N, 1)), lo, 1)
+                    rows.add_clearance(px[i][:, None] + c, -np.ones((N, 1)), lo)
 
     def _merit(
         self,
