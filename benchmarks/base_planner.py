@@ -13,7 +13,11 @@ level), planned as a run plans them (:func:`qpcoord.planning.levels.replan`: mor
 are planned together by sequential convex programming, :mod:`qpcoord.planning.scp`): the wall
 time of one replan of the whole level, median and largest over ``LEVEL_REPLANS`` replans
 ``SHIFT`` sampling times apart, with the robots driven along their plans in between, and the
-replans that failed.
+replans that failed; beside it, for 10 bases, the same level as one coupled IPOPT NLP (the
+planner of levels of up to four bases) over ``IPOPT_REPLANS`` replans, and the ratio.
+
+Last, whole runs (qp update) of the circle and crossing families with 10 Scouts in one level:
+whether all arrive, contacts, makespan and the replans that failed.
 
 Run: ``python benchmarks/base_planner.py``. Targets: warm replan <= 10 ms for one base, 50 knots
 and 3 moving obstacles; <= 100 ms for a level of 10 bases.
@@ -22,11 +26,13 @@ and 3 moving obstacles; <= 100 ms for a level of 10 bases.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import time
 
 import numpy as np
 
+from qpcoord import solve
 from qpcoord.agents.factory import make_agents
 from qpcoord.agents.protocol import Horizon
 from qpcoord.planning.levels import LevelPlanners, replan, static_planning_obstacles
@@ -42,6 +48,10 @@ SHIFT = 5
 BOUNDS = np.array([-5.0, -5.0, 5.0, 5.0])
 MODELS = ("bullwinkle", "scout2", "peoplebot", "scout2")
 LEVEL_REPLANS = 8
+#: The coupled IPOPT NLP of a level, the alternative to SCP, is run for levels up to this size
+#: and over fewer replans (it takes over ten times as long).
+IPOPT_BASES = 10
+IPOPT_REPLANS = 3
 
 
 def level(bases: int) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -99,12 +109,17 @@ def run(bases: int, knots: int, obstacles: int) -> tuple[float, float, int]:
     return cold_ms, statistics.median(warm), failures
 
 
-def level_replans(bases: int, replans: int) -> tuple[float, float, int]:
-    """Median and largest wall time (ms) of replanning a level of ``bases`` Scouts, failures."""
+def level_replans(
+    bases: int, replans: int, *, max_coupled: int | None = None
+) -> tuple[float, float, int]:
+    """Median and largest wall time (ms) of replanning a level of ``bases`` Scouts, failures.
+    ``max_coupled`` at least ``bases`` plans the level as one IPOPT NLP instead of by SCP."""
     s = generated("circle", bases, 0, model="scout2", same_priority=True)
     world = StaticWorld.from_spec(s.world)
     agents = make_agents(s, "qp", world)
     settings = PlannerSettings(knots=s.method.plan_knots)
+    if max_coupled is not None:
+        settings = dataclasses.replace(settings, max_coupled=max_coupled)
     planners = LevelPlanners(H, world.bounds, settings)
     static = static_planning_obstacles(world, settings)
     times, failures = [], 0
@@ -124,6 +139,11 @@ def level_replans(bases: int, replans: int) -> tuple[float, float, int]:
     return statistics.median(times), max(times), failures
 
 
+def level_runs(family: str, bases: int) -> dict[str, object]:
+    """A whole run of ``bases`` Scouts of one level in ``family`` (the qp update)."""
+    return solve(generated(family, bases, 0, model="scout2", same_priority=True), "qp").run_row()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="one base, 30 knots: seconds")
@@ -137,11 +157,28 @@ def main() -> None:
                 cold, warm, failures = run(bases, knots, obstacles)
                 print(f"| {bases} | {knots} | {obstacles} | {cold:.0f} | {warm:.1f} | {failures} |")
     print()
-    print("| bases in the level | replan ms (median) | replan ms (largest) | failed replans |")
-    print("|---|---|---|---|")
+    print("| bases in the level | SCP replan ms (median) | SCP largest | SCP failed replans "
+          "| coupled IPOPT ms (median) | IPOPT failed | IPOPT / SCP |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
     for bases in (5,) if args.quick else (10, 20):
         median, largest, failed = level_replans(bases, 2 if args.quick else LEVEL_REPLANS)
-        print(f"| {bases} | {median:.1f} | {largest:.1f} | {failed} |")
+        if bases <= IPOPT_BASES:
+            ipopt, _, ipopt_failed = level_replans(
+                bases, 1 if args.quick else IPOPT_REPLANS, max_coupled=bases
+            )
+            versus = f"{ipopt:.1f} | {ipopt_failed} | {ipopt / median:.1f}"
+        else:
+            versus = "not run (minutes per replan) | | "
+        print(f"| {bases} | {median:.1f} | {largest:.1f} | {failed} | {versus} |")
+    if args.quick:
+        return
+    print()
+    print("| run (10 Scouts, one level) | all arrive | contacts | makespan s | failed replans |")
+    print("|---|---|---|---|---|")
+    for family in ("circle", "crossing"):
+        row = level_runs(family, 10)
+        print(f"| {row['scenario']} | {row['success']} | {row['collisions']} | "
+              f"{row['makespan_s']:.1f} | {row['solver_failures']} |")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@ from functools import cache
 
 import numpy as np
 
+from qpcoord import solve
 from qpcoord.geometry import polygon_distance
 from qpcoord.motion.base import BaseState
 from qpcoord.motion.plan import Plan
@@ -18,6 +19,7 @@ from qpcoord.planning.scp import LevelSCP
 from qpcoord.results.metrics import pair_clearance
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.robots.model import RobotModel
+from qpcoord.scenario.generate import scenario as generated
 from tests.planning.test_nlp import unicycle_exact
 
 BOUNDS = np.array([-5.0, -5.0, 5.0, 5.0])
@@ -193,3 +195,11 @@ def test_a_large_level_is_planned_together_and_kept_apart() -> None:
         paths[-1] + starts[:, :2], axis=1
     )
     assert np.all(progress > 0.3), progress
+
+
+def test_a_level_of_six_scouts_swapping_across_a_circle_arrives() -> None:
+    """A whole run: six Scouts of one priority level swap across a circle (every chord through
+    the centre), planned by SCP: all arrive, no contact, no failed replan."""
+    row = solve(generated("circle", 6, 0, model="scout2", same_priority=True), "qp").run_row()
+    assert row["success"] and row["collisions"] == 0, row
+    assert row["solver_failures"] == 0, row
