@@ -56,6 +56,7 @@ import numpy as np
 from qpcoord.geometry import Array
 from qpcoord.motion.plan import Plan
 from qpcoord.planning.problem import Obstacles, PlannerSettings, bucket
+from qpcoord.planning.unicycle import rk4_step
 from qpcoord.robots.model import Drive, RobotModel
 
 #: Iterations a warm-started replan gets before it is retried from a cold start.
@@ -123,16 +124,7 @@ class LevelPlanner:
         N, K, R, h = self.settings.knots, self.slots, self.robots, self.step_s
         E = self.edge_slots
         s = self.settings
-        xs = ca.SX.sym("x", 3)
-        us = ca.SX.sym("u", 2)
-        f = ca.Function(
-            "f", [xs, us], [ca.vertcat(us[0] * ca.cos(xs[2]), us[0] * ca.sin(xs[2]), us[1])]
-        )
-        k1 = f(xs, us)
-        k2 = f(xs + h / 2 * k1, us)
-        k3 = f(xs + h / 2 * k2, us)
-        k4 = f(xs + h * k3, us)
-        rk4 = ca.Function("rk4", [xs, us], [xs + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+        rk4 = rk4_step(h)
 
         X = [ca.SX.sym(f"X{i}", 3, N + 1) for i in range(R)]
         U = [ca.SX.sym(f"U{i}", 2, N) for i in range(R)]

@@ -16,7 +16,7 @@ shifted by the time elapsed, or from the reference path, made feasible for the d
 
 **One QP** in every base's states and controls:
 
-* dynamics linearised about the iterate,
+* dynamics (:func:`~qpcoord.planning.unicycle.rk4_step`) linearised about the iterate,
   :math:`x_{k+1} = F(\bar x_k, \bar u_k) + A_k (x_k - \bar x_k) + B_k (u_k - \bar u_k)`, exact
   at the iterate;
 * the drive's bounds as in the NLP: :math:`|v| \le v_{max}`, :math:`|\omega| \le
@@ -28,9 +28,10 @@ shifted by the time elapsed, or from the reference path, made feasible for the d
   :math:`n \cdot (p_i - p_j) \ge r_i + r_j + m`, which implies :math:`|p_i - p_j| \ge r_i +
   r_j + m` (Cauchy-Schwarz), so the half-plane is an inner approximation of the non-convex set;
   likewise to disc obstacles on their time-indexed paths, and to a static edge through its
-  point closest to :math:`\bar p` (the edge lies behind that half-plane); and the walls. Each
-  clearance row has its own slack :math:`s \ge 0`, priced :math:`w_{slack}(s + s^2)` (exact L1
-  plus a quadratic), so every QP is feasible even when the iterate is not;
+  point closest to :math:`\bar p` (the edge lies behind that half-plane); and the walls. A
+  row the iterate meets is hard (the iterate is then feasible for all hard rows); a row it
+  violates has its own slack :math:`s \ge 0`, priced :math:`w_{slack}(s + s^2)` (exact L1 plus
+  a quadratic), so every QP is feasible even when the iterate is not;
 * the NLP's cost with the goal-heading term :math:`w_\theta (1 - \cos(\theta_N - \theta_g))`
   replaced by its second-order model at the goal, :math:`\tfrac{w_\theta}{2}(\theta_N -
   \theta_g)^2`.
@@ -71,6 +72,7 @@ from qpcoord.geometry import Array, closest_on_segments
 from qpcoord.motion.plan import Plan
 from qpcoord.planning.nlp import SolveStats
 from qpcoord.planning.problem import Obstacles, PlannerSettings
+from qpcoord.planning.unicycle import rk4_step
 from qpcoord.robots.model import Drive, RobotModel
 
 #: Convex QPs per replan.
@@ -101,16 +103,10 @@ _ACCEPTED = {osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCU
 def unicycle_functions(step_s: float, knots: int) -> tuple[ca.Function, ca.Function]:
     """``(rollout, linearised)``: the roll-out ``x0 (3,), U (2, N) -> X (3, N)`` of RK4 steps,
     and ``x (3,), u (2,) -> (F, dF/dx, dF/du)`` of one step."""
-    h = step_s
+    rk4 = rk4_step(step_s)
     x = ca.SX.sym("x", 3)
     u = ca.SX.sym("u", 2)
-    f = ca.Function("f", [x, u], [ca.vertcat(u[0] * ca.cos(x[2]), u[0] * ca.sin(x[2]), u[1])])
-    k1 = f(x, u)
-    k2 = f(x + h / 2 * k1, u)
-    k3 = f(x + h / 2 * k2, u)
-    k4 = f(x + h * k3, u)
-    step = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    rk4 = ca.Function("rk4", [x, u], [step])
+    step = rk4(x, u)
     linearised = ca.Function(
         "linearised", [x, u], [step, ca.jacobian(step, x), ca.jacobian(step, u)]
     )
