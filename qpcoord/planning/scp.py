@@ -45,7 +45,8 @@ gives an inner approximation, so the rule costs no safety.
 
 **Steps.** A step toward the QP's controls is taken only if it lowers the merit (the NLP's
 cost plus every true clearance's violation priced as the slacks are, on the roll-out), halved
-up to three times otherwise (then the trust region halves; it doubles back after a full step).
+up to three times otherwise (then the trust region halves; it doubles back after a full step);
+if no step improves, the QP is solved again in a trust region a quarter the size.
 The new controls are rolled out again through ``F``, so a plan is always consistent with the
 model. Only rows that can bind take part: pairs, obstacles, edges and walls
 within reach of the horizon (the robots' top speeds), as for the NLP's slots; nothing within
@@ -89,6 +90,8 @@ HEAD_ON_RAD = np.pi / 8
 #: Fractions of the step toward a QP's solution tried, longest first, until one improves the
 #: merit (the cost with every clearance's violation priced as the slacks are).
 STEP_FRACTIONS = (1.0, 0.5, 0.25, 0.125)
+#: A replan stops once no step improves the merit within this fraction of the trust region.
+MIN_TRUST = 1 / 16
 #: The iterate counts as converged once no control moves by more than this.
 CONVERGED = 1e-4
 OSQP_SETTINGS: dict[str, Any] = {
@@ -272,8 +275,11 @@ class LevelSCP:
                 merit_try = self._merit(X_try, U_try, *problem)
                 if merit_try < merit:
                     break
-            else:
-                break  # no step improves: the iterate is as good as these QPs make it
+            else:  # no step improves: a smaller trust region, until it is too small to matter
+                trust *= 0.25
+                if trust < MIN_TRUST * HEADING_TRUST_RAD:
+                    break
+                continue
             moved = float(np.abs(U_try - U).max())
             U, X, merit = U_try, X_try, merit_try
             # The trust region shrinks after a shortened step and grows back after a full one.
@@ -432,11 +438,14 @@ class LevelSCP:
     def _clearance_rows(
         self, rows: _Rows, lay: _Layout, states: Array, X: Array, obstacles: Obstacles
     ) -> None:
-        """Soft half-plane rows for every pair, obstacle, edge and wall within reach."""
-        s = self.settings
+        """Half-plane rows for every pair, obstacle, edge and wall within reach, at the knots
+        they can bind at: a base moves at most ``v_max h`` per knot (an RK4 step of the unicycle
+        moves it by at most ``|v| h``), so a row whose distance at the present states exceeds
+        what both can close by knot ``k`` cannot bind there and is left out."""
+        s, h = self.settings, self.step_s
         R, N = self.robots, s.knots
         radius = np.array([m.radius_m for m in self.models])
-        travel = np.array([m.v_max_mps for m in self.models]) * self.step_s * N
+        speed = np.array([m.v_max_mps for m in self.models])
         k = np.arange(1, N + 1)
         p = X[:, 1:, :2]  # (R, N, 2)
         vel = np.diff(X[:, :, :2], axis=1)  # motion into each knot (R, N, 2)
@@ -444,39 +453,47 @@ class LevelSCP:
         # Pairs of bases.
         gap = np.linalg.norm(states[:, None, :2] - states[None, :, :2], axis=-1)
         need = radius[:, None] + radius[None] + s.margin_m
-        ii, jj = np.nonzero(np.triu(gap - need <= travel[:, None] + travel[None], 1))
+        ii, jj = np.nonzero(np.triu(gap - need <= (speed[:, None] + speed[None]) * h * N, 1))
         if ii.size:
             n_vec = _keep_right(_unit(p[ii] - p[jj]), vel[ii] - vel[jj])  # (pairs, N, 2)
             cols = np.stack([px[ii], px[ii] + 1, px[jj], px[jj] + 1], axis=-1)
             vals = np.concatenate([n_vec, -n_vec], axis=-1)
-            lo = np.repeat(need[ii, jj], N)
-            rows.add_clearance(cols.reshape(-1, 4), vals.reshape(-1, 4), lo)
+            lo = np.broadcast_to(need[ii, jj][:, None], (ii.size, N))
+            near = (gap - need)[ii, jj][:, None] <= (speed[ii] + speed[jj])[:, None] * h * k
+            rows.add_clearance(cols[near], vals[near], lo[near])
         # Discs on time-indexed paths.
         extra = radius + s.margin_m
-        discs, edges = obstacles.reach_by_robot(states[:, :2], travel, extra)
+        discs, edges = obstacles.reach_by_robot(states[:, :2], speed * h * N, extra)
         for o, i in zip(*np.nonzero(discs), strict=True):
             centre = obstacles.paths[o, 1:]  # (N, 2)
             n_vec = _keep_right(_unit(p[i] - centre), vel[i] - np.diff(obstacles.paths[o], axis=0))
             lo = radius[i] + obstacles.radii_m[o] + s.margin_m + np.einsum("kd,kd->k", n_vec,
                                                                            centre)  # fmt: skip
-            rows.add_clearance(np.stack([px[i], px[i] + 1], axis=-1), n_vec, lo)
+            apart = np.linalg.norm(centre - states[i, :2], axis=1) - obstacles.radii_m[o]
+            near = apart - extra[i] <= speed[i] * h * k
+            cols = np.stack([px[i], px[i] + 1], axis=-1)
+            rows.add_clearance(cols[near], n_vec[near], lo[near])
         # Static edges, through the point of each closest to the iterate.
         for e, i in zip(*np.nonzero(edges), strict=True):
             a, b = obstacles.edges[e]
             closest = closest_on_segments(p[i], a[None], b[None])[:, 0]
             n_vec = _unit(p[i] - closest, fallback=_left_normal(a, b))
             lo = extra[i] + np.einsum("kd,kd->k", n_vec, closest)
-            rows.add_clearance(np.stack([px[i], px[i] + 1], axis=-1), n_vec, lo)
+            start = closest_on_segments(states[i : i + 1, :2], a[None], b[None])[0, 0]
+            near = np.linalg.norm(states[i, :2] - start) - extra[i] <= speed[i] * h * k
+            cols = np.stack([px[i], px[i] + 1], axis=-1)
+            rows.add_clearance(cols[near], n_vec[near], lo[near])
         # Walls.
         low, high = self.bounds[:2], self.bounds[2:]
         for i in range(R):
+            reach = speed[i] * h * k
             for c in range(2):
-                if states[i, c] - (low[c] + radius[i]) <= travel[i]:
-                    lo = np.full(N, low[c] + radius[i])
-                    rows.add_clearance(px[i][:, None] + c, np.ones((N, 1)), lo)
-                if (high[c] - radius[i]) - states[i, c] <= travel[i]:
-                    lo = np.full(N, radius[i] - high[c])
-                    rows.add_clearance(px[i][:, None] + c, -np.ones((N, 1)), lo)
+                for sign, wall in ((1.0, low[c] + radius[i]), (-1.0, high[c] - radius[i])):
+                    near = sign * (states[i, c] - wall) <= reach
+                    if near.any():
+                        lo = np.full(int(near.sum()), sign * wall)
+                        rows.add_clearance(px[i][near][:, None] + c, np.full((lo.size, 1), sign),
+                                           lo)  # fmt: skip
 
     def _merit(
         self,
