@@ -117,29 +117,25 @@ def replan(
     bases still gets plans, in time.
     """
     failures = 0
-    planned: set[int] = set()
     for level in sorted({r.priority for r in robots}):
         mine = [r for r in robots if r.priority == level and r.base is not None]
         if mine:
-            failures += _plan_group(mine, robots, level, planned, static, t_s, planners,
-                                    goal_tolerance_m)  # fmt: skip
-            planned.update(r.index for r in mine)
+            failures += _plan_level(mine, robots, level, static, t_s, planners, goal_tolerance_m)
     return failures
 
 
-def _plan_group(
+def _plan_level(
     group: list[PlanningRobot],
     robots: list[PlanningRobot],
     level: int,
-    planned: set[int],
     static: Obstacles,
     t_s: float,
     planners: LevelPlanners,
     goal_tolerance_m: float,
 ) -> int:
-    """One NLP for ``group``, bases of one level; returns 1 if it failed. Obstacles: higher
-    levels' futures, the level's robots that follow chords, and the level's other bases -- their
-    plans made this round (``planned``), else their previous ones, else where they stand."""
+    """Plans for ``group``, the planned bases of ``level``; returns 1 if the solve failed.
+    Obstacles: the futures of higher levels (their plans, just made, or the predictions of
+    robots that follow chords) and of the level's robots that follow chords."""
     s = planners.settings
     N, h = s.knots, planners.step_s
     times: Array = t_s + h * np.arange(N + 1, dtype=float)
@@ -147,9 +143,7 @@ def _plan_group(
     futures = [
         (future, r.model.radius_m)
         for r in robots
-        if r.index not in mine
-        and (r.priority < level or r.priority == level)
-        and (future := _future(r, planned, times)) is not None
+        if r.index not in mine and r.priority <= level and (future := r.predicted()) is not None
     ]
     obstacles = Obstacles(
         np.concatenate([static.paths, *[f[None] for f, _ in futures]]),
@@ -189,15 +183,6 @@ def _plan_group(
             r.base.plan = Plan.standing(t_s, h, states[k], N)
         r.future = r.base.plan.positions(times)
     return 0 if plans is not None else 1
-
-
-def _future(robot: PlanningRobot, planned: set[int], times: Array) -> Array | None:
-    """What another robot will do over the horizon, as the NLP of a group sees it."""
-    if robot.base is None or robot.index in planned:
-        return robot.predicted()
-    if robot.base.plan is not None:  # a base of this level not planned yet: its last plan
-        return robot.base.plan.positions(times)
-    return np.repeat(np.array([[robot.state.x_m, robot.state.y_m]]), times.shape[0], axis=0)
 
 
 def static_planning_obstacles(world: StaticWorld, settings: PlannerSettings) -> Obstacles:

@@ -193,9 +193,9 @@ class _Rows:
 
 
 class _Session:
-    """The QPs of one replan: OSQP set up once and then updated while the pattern of rows is the
-    same (it is, within a replan: the rows within reach depend on the present states only), each
-    QP started from the last one's primal and dual solution."""
+    """The QPs of one replan: OSQP updated in place while the pattern of rows stays the same (which
+    rows are soft depends on the iterate, so it may not), else set up anew; each QP starts from
+    the iterate and, with the same rows, from the last one's dual solution."""
 
     def __init__(self) -> None:
         self.solver: osqp.OSQP | None = None
@@ -317,7 +317,7 @@ class LevelSCP:
         the one before (the present one first, which meets them) toward its target as far as
         the change bounds and then the drive's polygon allow."""
         h = self.step_s
-        G, g = self._drive_polygon()  # (R, 6, 2), (R, 6)
+        G, g = self._drive_polygon()  # (R, 8, 2), (R, 8)
         step = np.array([[m.a_max_mps2 * h, m.alpha_max_radps2 * h] for m in self.models])
         out = np.empty_like(U)
         prev = present.astype(float)
