@@ -9,11 +9,13 @@ import pytest
 
 from qpcoord import RunResult, load_scenario, solve
 from qpcoord.geometry import polygon_distance
+from qpcoord.motion.plan import Plan
 from qpcoord.motion.tracking import UnicycleTracker, closed_loop_response, tracking_error
 from qpcoord.planning.nlp import LevelPlanner
 from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
 from qpcoord.results.metrics import pair_clearance
 from qpcoord.robots.catalog import CATALOG
+from qpcoord.robots.model import RobotModel
 from qpcoord.scenario import parse_scenario
 from tests.conftest import PAPER, scenario_dict
 
@@ -53,24 +55,28 @@ def crossing_plans() -> tuple[list, Obstacles, tuple]:
     return plans, obstacle, models
 
 
+def assert_obeys_the_unicycle_and_every_bound(plan: Plan, m: RobotModel, tol: float) -> None:
+    """The plan's states follow from its controls (the closed-form unicycle, 1e-5 m), which keep
+    the drive's speed, acceleration and wheel-speed bounds (from rest) within ``tol``."""
+    for k in range(plan.inputs.shape[0]):
+        v, w = plan.inputs[k]
+        np.testing.assert_allclose(
+            unicycle_exact(plan.states[k], v, w, H), plan.states[k + 1], atol=1e-5
+        )
+    v, w = plan.inputs[:, 0], plan.inputs[:, 1]
+    assert np.all(np.abs(v) <= m.v_max_mps + tol)
+    assert np.all(np.abs(w) <= m.omega_max_radps + tol)
+    dv, dw = np.diff(np.concatenate([[0.0], v])), np.diff(np.concatenate([[0.0], w]))
+    assert np.all(np.abs(dv) <= m.a_max_mps2 * H + tol)
+    assert np.all(np.abs(dw) <= m.alpha_max_radps2 * H + tol)
+    if np.isfinite(m.wheel_speed_max_mps):
+        assert np.all(np.abs(v) + np.abs(w) * m.track_m / 2 <= m.wheel_speed_max_mps + tol)
+
+
 def test_plans_obey_the_unicycle_and_every_bound() -> None:
     plans, _, models = crossing_plans()
     for plan, m in zip(plans, models, strict=True):
-        for k in range(N):
-            v, w = plan.inputs[k]
-            np.testing.assert_allclose(
-                unicycle_exact(plan.states[k], v, w, H), plan.states[k + 1], atol=1e-5
-            )
-        v, w = plan.inputs[:, 0], plan.inputs[:, 1]
-        tol = 1e-6
-        assert np.all(np.abs(v) <= m.v_max_mps + tol) and np.all(
-            np.abs(w) <= m.omega_max_radps + tol
-        )
-        dv, dw = np.diff(np.concatenate([[0.0], v])), np.diff(np.concatenate([[0.0], w]))
-        assert np.all(np.abs(dv) <= m.a_max_mps2 * H + tol)
-        assert np.all(np.abs(dw) <= m.alpha_max_radps2 * H + tol)
-        if np.isfinite(m.wheel_speed_max_mps):
-            assert np.all(np.abs(v) + np.abs(w) * m.track_m / 2 <= m.wheel_speed_max_mps + tol)
+        assert_obeys_the_unicycle_and_every_bound(plan, m, 1e-6)
 
 
 def test_plans_keep_clear_of_the_higher_level_and_of_each_other_in_continuous_time() -> None:

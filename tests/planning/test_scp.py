@@ -20,7 +20,7 @@ from qpcoord.results.metrics import pair_clearance
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.robots.model import RobotModel
 from qpcoord.scenario.generate import scenario as generated
-from tests.planning.test_nlp import unicycle_exact
+from tests.planning.test_nlp import assert_obeys_the_unicycle_and_every_bound
 
 BOUNDS = np.array([-5.0, -5.0, 5.0, 5.0])
 H = 0.1
@@ -65,20 +65,7 @@ def scp_swap() -> tuple[list[Plan], tuple[RobotModel, ...]]:
 def test_scp_plans_obey_the_unicycle_and_every_bound() -> None:
     plans, models = scp_swap()
     for plan, m in zip(plans, models, strict=True):
-        for k in range(N):
-            v, w = plan.inputs[k]
-            np.testing.assert_allclose(
-                unicycle_exact(plan.states[k], v, w, H), plan.states[k + 1], atol=1e-5
-            )
-        v, w = plan.inputs[:, 0], plan.inputs[:, 1]
-        tol = 1e-9
-        assert np.all(np.abs(v) <= m.v_max_mps + tol)
-        assert np.all(np.abs(w) <= m.omega_max_radps + tol)
-        dv, dw = np.diff(np.concatenate([[0.0], v])), np.diff(np.concatenate([[0.0], w]))
-        assert np.all(np.abs(dv) <= m.a_max_mps2 * H + tol)
-        assert np.all(np.abs(dw) <= m.alpha_max_radps2 * H + tol)
-        if np.isfinite(m.wheel_speed_max_mps):
-            assert np.all(np.abs(v) + np.abs(w) * m.track_m / 2 <= m.wheel_speed_max_mps + tol)
+        assert_obeys_the_unicycle_and_every_bound(plan, m, 1e-9)
 
 
 def plan_cost(plans: list[Plan], refs: np.ndarray) -> float:
