@@ -6,7 +6,7 @@ import copy
 import json
 import subprocess
 import sys
-import time
+import tracemalloc
 from pathlib import Path
 from typing import Any
 
@@ -208,12 +208,20 @@ def test_rejection_names_file_field_and_reason(
 
 
 @pytest.mark.parametrize("case", [c for c in sorted(REJECTED) if c.startswith(("huge", "too"))])
-def test_absurd_sizes_are_refused_in_under_a_second(case: str, tmp_path: Path) -> None:
+def test_absurd_sizes_are_refused_before_anything_of_their_size_is_built(
+    case: str, tmp_path: Path
+) -> None:
+    """The refusal comes from validation: loading allocates no more than parsing the file takes
+    (a chord of 10**9 way poses, or 10**11 sampling times of a run, would take gigabytes)."""
     path = _write(tmp_path, REJECTED[case][0])
-    start = time.perf_counter()
-    with pytest.raises(ScenarioError):
-        load_scenario(path)
-    assert time.perf_counter() - start < 1.0
+    tracemalloc.start()
+    try:
+        with pytest.raises(ScenarioError):
+            load_scenario(path)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 32 * 2**20, peak
 
 
 def test_an_oversized_file_is_refused_before_it_is_parsed(tmp_path: Path) -> None:
