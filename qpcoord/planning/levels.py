@@ -1,10 +1,12 @@
 """Receding-horizon planning of every priority level's nonholonomic bases, highest level first.
 
-At a replanning time, each level's ``casadi`` bases get one NLP (:class:`LevelPlanner`, built
-once per level and kept): their references are their chords' remaining paths timed at a nominal
-speed; their obstacles are the static ones and the time-indexed futures of every robot of a
-higher level (the plans just made for them, or the predictions of robots that follow chords)
-and of same-level robots outside the NLP. Lower levels then see the new plans. A level whose NLP
+At a replanning time, each level's ``casadi`` bases are planned together by one solver, built
+once per level and kept: IPOPT's NLP (:class:`~qpcoord.planning.nlp.LevelPlanner`) for at most
+``max_coupled`` bases, sequential convex programming (:class:`~qpcoord.planning.scp.LevelSCP`)
+for more. Their references are their chords' remaining paths timed at a nominal speed; their
+obstacles are the static ones and the time-indexed futures of every robot of a higher level
+(the plans just made for them, or the predictions of robots that follow chords) and of the
+level's robots that follow chords. Lower levels then see the new plans. A level whose solve
 fails keeps its robots' previous plans while they last, else stops them, and counts a failure.
 """
 
