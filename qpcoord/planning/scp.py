@@ -60,7 +60,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Any
 
 import casadi as ca
@@ -316,9 +316,8 @@ class LevelSCP:
         """``U`` (R, N, 2) made to meet the drive's bounds knot by knot: each control moved from
         the one before (the present one first, which meets them) toward its target as far as
         the change bounds and then the drive's polygon allow."""
-        h = self.step_s
-        G, g = self._drive_polygon()  # (R, 8, 2), (R, 8)
-        step = np.array([[m.a_max_mps2 * h, m.alpha_max_radps2 * h] for m in self.models])
+        G, g = self._drive_polygon  # (R, 8, 2), (R, 8)
+        step = self._change_per_knot
         out = np.empty_like(U)
         prev = present.astype(float)
         for k in range(U.shape[1]):
@@ -333,6 +332,12 @@ class LevelSCP:
             out[:, k] = prev
         return out
 
+    @cached_property
+    def _change_per_knot(self) -> Array:
+        """The bounds (R, 2) on each base's change of ``(v, omega)`` per knot."""
+        return np.array([[m.a_max_mps2, m.alpha_max_radps2] for m in self.models]) * self.step_s
+
+    @cached_property
     def _drive_polygon(self) -> tuple[Array, Array]:
         """``G u <= g`` of every base: speed bounds, and the wheel speeds of skid steer."""
         G, g = [], []
@@ -373,7 +378,7 @@ class LevelSCP:
         obstacles: Obstacles,
     ) -> tuple[Array | None, str]:
         """One convex QP about the iterate ``(X, U)``; its controls (R, N, 2), or ``None``."""
-        s, h = self.settings, self.step_s
+        s = self.settings
         R, N = self.robots, s.knots
         lay = _Layout(R, N)
         n = R * lay.per_robot
@@ -406,7 +411,7 @@ class LevelSCP:
         vals = np.concatenate([np.ones((R * N, 3, 1)), -A, -B], axis=2)
         rows.add(cols.reshape(-1, 6), vals.reshape(-1, 6), rhs.ravel(), rhs.ravel())
         # The drive: bounds, change per knot from the present controls, skid-steer wheels.
-        G, g = self._drive_polygon()
+        G, g = self._drive_polygon
         cu = lay.control(i_all[:, None, None], k_all[None, :, None], np.arange(2))  # (R, N, 2)
         skid = np.array([m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps)
                          for m in self.models])  # fmt: skip
@@ -414,7 +419,7 @@ class LevelSCP:
             mine = i_all if c < 4 else i_all[skid]  # the others' last rows repeat the box
             rows.add(cu[mine].reshape(-1, 2), np.repeat(G[mine, c], N, axis=0), -np.inf,
                      np.repeat(g[mine, c], N))  # fmt: skip
-        step = np.array([[m.a_max_mps2 * h, m.alpha_max_radps2 * h] for m in self.models])
+        step = self._change_per_knot
         for c in range(2):
             first = cu[:, 0, c]
             rows.add(first[:, None], np.ones((R, 1)), controls[:, c] - step[:, c],
