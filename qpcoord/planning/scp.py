@@ -234,7 +234,6 @@ class LevelSCP:
     bounds: Array
     settings: PlannerSettings = field(default_factory=PlannerSettings)
     _previous: tuple[float, Array] | None = field(default=None, init=False)
-    _maps: dict[int, ca.Function] = field(default_factory=dict, init=False)
 
     @property
     def robots(self) -> int:
@@ -253,10 +252,8 @@ class LevelSCP:
         """Plans from ``states`` (R, 3) and ``controls`` (R, 2); the arguments are those of
         :meth:`qpcoord.planning.nlp.LevelPlanner.solve`. ``None`` when the first QP fails."""
         start = time.perf_counter()
-        N = self.settings.knots
-        rollout, linearised = unicycle_functions(self.step_s, N)
         U = self._feasible(self._guess(t0_s, states, refs), controls)
-        X = self._rollout(rollout, states, U)
+        X = self._rollout(states, U)
         problem = (controls, refs, goal_headings, heading_on, obstacles)
         merit = self._merit(X, U, *problem)
         trust = HEADING_TRUST_RAD
@@ -264,14 +261,14 @@ class LevelSCP:
         iterations, status, solved = 0, "", False
         cold = self._previous is None
         for _ in range(COLD_ITERATIONS if cold else SCP_ITERATIONS):
-            target, status = self._qp(linearised, states, X, U, trust, session, *problem)
+            target, status = self._qp(states, X, U, trust, session, *problem)
             if target is None:
                 break
             iterations += 1
             solved = True
             for fraction in STEP_FRACTIONS:  # the longest step toward the QP's that improves
                 U_try = self._feasible(U + fraction * (target - U), controls)
-                X_try = self._rollout(rollout, states, U_try)
+                X_try = self._rollout(states, U_try)
                 merit_try = self._merit(X_try, U_try, *problem)
                 if merit_try < merit:
                     break
@@ -317,18 +314,17 @@ class LevelSCP:
         the one before (the present one first, which meets them) toward its target as far as
         the change bounds and then the drive's polygon allow."""
         G, g = self._drive_polygon  # (R, 8, 2), (R, 8)
+        Gt = G.transpose(0, 2, 1)
         step = self._change_per_knot
         out = np.empty_like(U)
         prev = present.astype(float)
         for k in range(U.shape[1]):
-            target = np.clip(U[:, k], prev - step, prev + step)
-            direction = target - prev
-            slack = g - np.einsum("rcd,rd->rc", G, prev)
-            rate = np.einsum("rcd,rd->rc", G, direction)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                limits = np.where(rate > 1e-12, np.maximum(slack, 0.0) / rate, np.inf)
-            fraction = np.clip(limits.min(axis=1), 0.0, 1.0)
-            prev = prev + fraction[:, None] * direction
+            direction = np.clip(U[:, k], prev - step, prev + step) - prev
+            slack = np.maximum(g - (prev[:, None, :] @ Gt)[:, 0], 0.0)
+            rate = (direction[:, None, :] @ Gt)[:, 0]
+            toward = rate > 1e-12  # only the rows the step moves toward can stop it
+            limits = np.where(toward, slack, np.inf) / np.where(toward, rate, 1.0)
+            prev = prev + np.minimum(limits.min(axis=1), 1.0)[:, None] * direction
             out[:, k] = prev
         return out
 
@@ -355,17 +351,24 @@ class LevelSCP:
             g.append(bound)
         return np.array(G, float), np.array(g, float)
 
-    def _rollout(self, rollout: ca.Function, states: Array, U: Array) -> Array:
+    @cached_property
+    def _functions(self) -> tuple[ca.Function, ca.Function]:
+        """``(rollout, linearised)`` of :func:`unicycle_functions` mapped over every base
+        (and, for the linearisation, every knot): one call each per iterate."""
+        rollout, linearised = unicycle_functions(self.step_s, self.settings.knots)
+        return rollout.map(self.robots), linearised.map(self.robots * self.settings.knots)
+
+    def _rollout(self, states: Array, U: Array) -> Array:
         """States (R, N+1, 3) that ``U`` (R, N, 2) drives the bases to from ``states``."""
-        X = np.empty((U.shape[0], U.shape[1] + 1, 3))
-        for i in range(U.shape[0]):
-            X[i, 0] = states[i]
-            X[i, 1:] = np.asarray(rollout(states[i], U[i].T)).T
+        R, N = U.shape[:2]
+        X = np.empty((R, N + 1, 3))
+        X[:, 0] = states
+        rolled = np.asarray(self._functions[0](states.T, U.transpose(2, 0, 1).reshape(2, -1)))
+        X[:, 1:] = rolled.reshape(3, R, N).transpose(1, 2, 0)
         return X
 
     def _qp(
         self,
-        linearised: ca.Function,
         states: Array,
         X: Array,
         U: Array,
@@ -390,10 +393,8 @@ class LevelSCP:
         rows.add(lay.state(i_all[:, None], 0, c3).reshape(-1, 1), np.ones((3 * R, 1)),
                  states.ravel(), states.ravel())  # fmt: skip
         # Dynamics linearised about the iterate: x_{k+1} - A x_k - B u_k = F - A xb - B ub.
-        if R * N not in self._maps:
-            self._maps[R * N] = linearised.map(R * N)
         xb, ub = X[:, :-1].reshape(-1, 3), U.reshape(-1, 2)
-        F, A, B = (np.asarray(v) for v in self._maps[R * N](xb.T, ub.T))
+        F, A, B = (np.asarray(v) for v in self._functions[1](xb.T, ub.T))
         A = A.reshape(3, -1, 3).transpose(1, 0, 2)  # (R N, 3, 3)
         B = B.reshape(3, -1, 2).transpose(1, 0, 2)  # (R N, 3, 2)
         rhs = F.T - np.einsum("mab,mb->ma", A, xb) - np.einsum("mab,mb->ma", B, ub)
