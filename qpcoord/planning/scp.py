@@ -50,10 +50,13 @@ if no step improves, the QP is solved again in a trust region a quarter the size
 The new controls are rolled out again through ``F``, so a plan is always consistent with the
 model. Only rows that can bind take part: pairs, obstacles, edges and walls
 within reach of the horizon (the robots' top speeds), as for the NLP's slots; nothing within
-reach is left out. OSQP is bounded by iterations (its rho adapted every fixed number of them),
-never by time, and the QPs per replan are fixed (``COLD_ITERATIONS``, ``SCP_ITERATIONS``; fewer
-only when a step changes nothing or none improves), so a plan is the same on any machine. A solve
-fails only when the first QP does.
+reach is left out. OSQP is bounded by iterations (``OSQP_ITERATIONS``, its rho adapted every
+fixed number of them), never by time; a QP stopped there still gives a direction for the line
+search. The QPs per replan are fixed (``COLD_ITERATIONS``, ``SCP_ITERATIONS``; fewer only when
+a step changes nothing or none improves), so a plan is the same on any machine. A solve fails
+only when the first QP does (OSQP finds it infeasible: its iterate meets every hard row, so it
+should not). Every clearance row is tightened by ``CLEARANCE_BACKOFF_M`` against OSQP's
+tolerance.
 """
 
 from __future__ import annotations
@@ -76,8 +79,10 @@ from qpcoord.planning.problem import Obstacles, PlannerSettings
 from qpcoord.planning.unicycle import rk4_step
 from qpcoord.robots.model import Drive, RobotModel
 
-#: Convex QPs per replan.
-SCP_ITERATIONS = 4
+#: Convex QPs per replan from the previous solution: the next replan, a few sampling times
+#: later, goes on from where this one stopped (as the real-time iteration of Diehl, Bock and
+#: Schloeder, 2005, does with one), so the iterations spread over the replans.
+SCP_ITERATIONS = 2
 #: Convex QPs of a replan that starts from the references, not from a previous solution.
 COLD_ITERATIONS = 12
 #: Trust region on every knot's heading about the iterate (rad).
@@ -87,6 +92,13 @@ HEADING_TRUST_RAD = 0.3
 KEEP_RIGHT_RAD = 0.3
 #: ... where they close in within this angle of head-on (rad; fading out up to twice it).
 HEAD_ON_RAD = np.pi / 8
+#: Every clearance row of a QP is tightened by this (m). OSQP solves to a tolerance, and a
+#: solution just inside a row's tolerance lies outside its half-plane, where the merit prices
+#: the violation at ``w_slack``: steps toward it are refused and the replan stops early.
+#: Measured on the crossing of ``tests/planning/test_scp.py``: cost 3.28 without, 3.08 with
+#: (IPOPT 2.89). Not a guarantee (a solution may still violate a row by more); the merit on
+#: the true clearances judges every step.
+CLEARANCE_BACKOFF_M = 0.005
 #: Fractions of the step toward a QP's solution tried, longest first, until one improves the
 #: merit (the cost with every clearance's violation priced as the slacks are).
 STEP_FRACTIONS = (1.0, 0.5, 0.25, 0.125)
@@ -94,12 +106,19 @@ STEP_FRACTIONS = (1.0, 0.5, 0.25, 0.125)
 MIN_TRUST = 1 / 16
 #: The iterate counts as converged once no control moves by more than this.
 CONVERGED = 1e-4
+#: OSQP's iterations per QP: most QPs converge in 30-150; one that has not by then still gives
+#: a direction, which the merit's line search judges like any other.
+OSQP_ITERATIONS = 400
 OSQP_SETTINGS: dict[str, Any] = {
-    "eps_abs": 1e-3, "eps_rel": 1e-3, "max_iter": 10000, "polishing": False,
+    "eps_abs": 3e-3, "eps_rel": 3e-3, "max_iter": OSQP_ITERATIONS, "polishing": False,
     "adaptive_rho_interval": 50, "check_termination": 5, "verbose": False,
 }  # fmt: skip
 Index = NDArray[np.intp]
-_ACCEPTED = {osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE}
+_ACCEPTED = {
+    osqp.SolverStatus.OSQP_SOLVED,
+    osqp.SolverStatus.OSQP_SOLVED_INACCURATE,
+    osqp.SolverStatus.OSQP_MAX_ITER_REACHED,
+}
 
 
 @lru_cache(maxsize=16)
@@ -168,7 +187,7 @@ class _Rows:
         for every hard row), else ``vals . z[cols] + s >= lo`` with a slack ``s >= 0`` each
         (added by :meth:`build`)."""
         c, v = np.atleast_2d(cols), np.atleast_2d(vals)
-        bound = np.broadcast_to(np.asarray(lo, float), (c.shape[0],))
+        bound = np.broadcast_to(np.asarray(lo, float) + CLEARANCE_BACKOFF_M, (c.shape[0],))
         met = np.einsum("mc,mc->m", v, self.iterate[c]) >= bound
         self.add(c[met], v[met], bound[met], np.inf)
         if not met.all():

@@ -4,14 +4,17 @@ bounds, its clearances and IPOPT's coupled NLP (the oracle)."""
 from __future__ import annotations
 
 from functools import cache
+from typing import Any
 
 import numpy as np
+import pytest
 
 from qpcoord import solve
 from qpcoord.geometry import polygon_distance
 from qpcoord.motion.base import BaseState
 from qpcoord.motion.plan import Plan
 from qpcoord.motion.tracked import TrackedBase
+from qpcoord.planning import scp
 from qpcoord.planning.levels import LevelPlanners, PlanningRobot, replan
 from qpcoord.planning.nlp import LevelPlanner
 from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
@@ -152,6 +155,32 @@ def test_scp_keeps_clear_of_a_moving_disc_and_a_wall() -> None:
         assert disc.min() >= 0.0, disc.min()
         d, _ = polygon_distance(p.states[:, :2], wall)
         assert d.min() >= m.radius_m, d.min()
+
+
+def test_a_qp_that_has_not_converged_still_moves_the_plans(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """OSQP is bounded by iterations; a QP stopped short gives a direction that the merit's
+    line search accepts or not, never a failed replan: with 10 iterations per QP the swap is
+    still planned, apart (the straight references overlap by 0.655 m), consistent with the
+    model and every bound."""
+    statuses: list[str] = []
+    solve_qp = scp._Session.solve
+
+    def recording(self: scp._Session, *args: Any) -> tuple[np.ndarray | None, str]:
+        z, status = solve_qp(self, *args)
+        statuses.append(status)
+        return z, status
+
+    monkeypatch.setattr(scp._Session, "solve", recording)
+    monkeypatch.setitem(scp.OSQP_SETTINGS, "max_iter", 10)
+    models, _, _ = swap(2)
+    plans = plans_of(LevelSCP(models, H, BOUNDS, SETTINGS), 2, Obstacles.empty(N))
+    assert "maximum iterations reached" in statuses, statuses
+    for plan, m in zip(plans, models, strict=True):
+        assert_obeys_the_unicycle_and_every_bound(plan, m, 1e-9)
+    paths = np.stack([p.states[:, :2] for p in plans], 1)
+    assert pair_clearance(paths, np.array([m.radius_m for m in models])).min() >= 0.0
 
 
 def test_scp_is_deterministic() -> None:
