@@ -16,8 +16,8 @@ time of one replan of the whole level, median and largest over ``LEVEL_REPLANS``
 replans that failed; beside it, for 10 bases, the same level as one coupled IPOPT NLP (the
 planner of levels of up to four bases) over ``IPOPT_REPLANS`` replans, and the ratio.
 
-Last, whole runs (qp update) of the circle and crossing families with 10 Scouts in one level:
-whether all arrive, contacts, makespan and the replans that failed.
+Last, whole runs (qp update) of the circle and crossing families with 10 Scouts in one level,
+three scenes (seeds) each: whether all arrive, contacts, makespan and the replans that failed.
 
 Run: ``python benchmarks/base_planner.py``. Targets: warm replan <= 10 ms for one base, 50 knots
 and 3 moving obstacles; <= 100 ms for a level of 10 bases.
@@ -52,6 +52,7 @@ LEVEL_REPLANS = 8
 #: and over fewer replans (it takes over ten times as long).
 IPOPT_BASES = 10
 IPOPT_REPLANS = 3
+RUN_SEEDS = (0, 1, 2)
 
 
 def level(bases: int) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -139,9 +140,10 @@ def level_replans(
     return statistics.median(times), max(times), failures
 
 
-def level_runs(family: str, bases: int) -> dict[str, object]:
+def level_runs(family: str, bases: int, seed: int) -> dict[str, object]:
     """A whole run of ``bases`` Scouts of one level in ``family`` (the qp update)."""
-    return solve(generated(family, bases, 0, model="scout2", same_priority=True), "qp").run_row()
+    s = generated(family, bases, seed, model="scout2", same_priority=True)
+    return solve(s, "qp").run_row()
 
 
 def main() -> None:
@@ -176,9 +178,10 @@ def main() -> None:
     print("| run (10 Scouts, one level) | all arrive | contacts | makespan s | failed replans |")
     print("|---|---|---|---|---|")
     for family in ("circle", "crossing"):
-        row = level_runs(family, 10)
-        print(f"| {row['scenario']} | {row['success']} | {row['collisions']} | "
-              f"{row['makespan_s']:.1f} | {row['solver_failures']} |")  # fmt: skip
+        for seed in RUN_SEEDS:
+            row = level_runs(family, 10, seed)
+            print(f"| {row['scenario']} | {row['success']} | {row['collisions']} | "
+                  f"{row['makespan_s']:.1f} | {row['solver_failures']} |")  # fmt: skip
 
 
 if __name__ == "__main__":
