@@ -92,12 +92,15 @@ HEADING_TRUST_RAD = 0.3
 KEEP_RIGHT_RAD = 0.3
 #: ... where they close in within this angle of head-on (rad; fading out up to twice it).
 HEAD_ON_RAD = np.pi / 8
+#: A base whose shifted plan moves less than this per knot (m) while its reference moves more
+#: over the horizon stands: its guess is laid along the reference again (see ``_guess``).
+STANDING_M = 1e-3
 #: Every clearance row of a QP is tightened by this (m). OSQP solves to a tolerance, and a
 #: solution just inside a row's tolerance lies outside its half-plane, where the merit prices
 #: the violation at ``w_slack``: steps toward it are refused and the replan stops early.
-#: Measured on the crossing of ``tests/planning/test_scp.py``: cost 3.28 without, 3.08 with
-#: (IPOPT 2.89). Not a guarantee (a solution may still violate a row by more); the merit on
-#: the true clearances judges every step.
+#: Without it the SCP's cost on the crossing of ``tests/planning/test_scp.py`` is more than
+#: 10 % above IPOPT's. Not a guarantee (a solution may still violate a row by more); the merit
+#: on the true clearances judges every step.
 CLEARANCE_BACKOFF_M = 0.005
 #: Fractions of the step toward a QP's solution tried, longest first, until one improves the
 #: merit (the cost with every clearance's violation priced as the slacks are).
@@ -110,7 +113,7 @@ CONVERGED = 1e-4
 #: a direction, which the merit's line search judges like any other.
 OSQP_ITERATIONS = 400
 OSQP_SETTINGS: dict[str, Any] = {
-    "eps_abs": 3e-3, "eps_rel": 3e-3, "max_iter": OSQP_ITERATIONS, "polishing": False,
+    "eps_abs": 1e-3, "eps_rel": 1e-3, "max_iter": OSQP_ITERATIONS, "polishing": False,
     "adaptive_rho_interval": 50, "check_termination": 5, "verbose": False,
 }  # fmt: skip
 Index = NDArray[np.intp]
@@ -271,14 +274,14 @@ class LevelSCP:
         """Plans from ``states`` (R, 3) and ``controls`` (R, 2); the arguments are those of
         :meth:`qpcoord.planning.nlp.LevelPlanner.solve`. ``None`` when the first QP fails."""
         start = time.perf_counter()
-        U = self._feasible(self._guess(t0_s, states, refs), controls)
+        guess, cold = self._guess(t0_s, states, refs)
+        U = self._feasible(guess, controls)
         X = self._rollout(states, U)
         problem = (controls, refs, goal_headings, heading_on, obstacles)
         merit = self._merit(X, U, *problem)
         trust = HEADING_TRUST_RAD
         session = _Session()
         iterations, status, solved = 0, "", False
-        cold = self._previous is None
         for _ in range(COLD_ITERATIONS if cold else SCP_ITERATIONS):
             target, status = self._qp(states, X, U, trust, session, *problem)
             if target is None:
@@ -310,15 +313,31 @@ class LevelSCP:
         self._previous = (t0_s, U)
         return [Plan(t0_s, self.step_s, X[i], U[i]) for i in range(self.robots)], stats
 
-    def _guess(self, t0_s: float, states: Array, refs: Array) -> Array:
+    def _guess(self, t0_s: float, states: Array, refs: Array) -> tuple[Array, bool]:
         """Controls (R, N, 2): the previous ones shifted by the time elapsed (the last held),
-        else those that run each base along its reference path."""
+        else those that run each base along its reference path; and those too for a base whose
+        shifted plan stands still while its reference moves. About a standing unicycle the
+        linearised dynamics cannot move it sideways, nor does a turn move it at all (the
+        position's derivative in the heading is ``v``), so the QPs would keep it standing --
+        two bases stopped nose to nose would stay so. Whether the guess is cold (some base's
+        laid along its reference): a cold replan runs ``COLD_ITERATIONS``."""
         N, h = self.settings.knots, self.step_s
+        along = self._along(states, refs)
         if self._previous is not None:
             t_prev, U_prev = self._previous
             shift = round((t0_s - t_prev) / h)
             if 0 <= shift < N:
-                return np.concatenate([U_prev[:, shift:], np.repeat(U_prev[:, -1:], shift, 1)], 1)
+                U = np.concatenate([U_prev[:, shift:], np.repeat(U_prev[:, -1:], shift, 1)], 1)
+                standing = np.abs(U[..., 0]).max(axis=1) * h < STANDING_M
+                meant = np.linalg.norm(refs[:, -1] - refs[:, 0], axis=-1) > N * STANDING_M
+                reseed = standing & meant
+                U[reseed] = along[reseed]
+                return U, bool(reseed.any())
+        return along, True
+
+    def _along(self, states: Array, refs: Array) -> Array:
+        """Controls (R, N, 2) that run each base along its reference path."""
+        N, h = self.settings.knots, self.step_s
         d = np.diff(refs, axis=1)  # (R, N, 2)
         length = np.linalg.norm(d, axis=-1)
         heading = np.where(length > 1e-6, np.arctan2(d[..., 1], d[..., 0]), np.nan)

@@ -142,6 +142,38 @@ def test_bases_meeting_head_on_pass_each_other_over_replans() -> None:
     assert np.all(along < 0.0), along
 
 
+def test_bases_stopped_nose_to_nose_get_going_again() -> None:
+    """Two Scouts standing face to face, each with its goal behind the other, after a plan that
+    held them still: about a standing unicycle the QPs' linearised dynamics cannot move it
+    sideways and a turn does not move it at all, so a shifted standing plan would stay so (they
+    did, 0.48 m apart, over 8 s of replans). A standing base's guess is laid along its
+    reference again, and both arrive, apart at every knot of every plan."""
+    models = (CATALOG["scout2"], CATALOG["scout2"])
+    starts = np.array([[-0.3, 0.0, 0.0], [0.3, 0.0, np.pi]])
+    goals = np.array([[1.5, 0.0], [-1.5, 0.0]])
+    planner = LevelSCP(models, H, BOUNDS, SETTINGS)
+    states, controls = starts.copy(), np.zeros((2, 2))
+    radii = np.array([m.radius_m for m in models])
+    for k in range(17):
+        t = 0.5 * k
+        targets = states[:, :2] if k == 0 else goals  # the first plan holds them still
+        refs = np.stack(
+            [
+                reference_path(np.stack([x[:2], g]), 0.8 * m.v_max_mps, H, N)
+                for x, g, m in zip(states, targets, models, strict=True)
+            ]
+        )
+        plans, stats = planner.solve(
+            t, states, controls, refs, np.zeros(2), np.zeros(2), Obstacles.empty(N)
+        )
+        assert plans is not None, stats
+        paths = np.stack([p.states[:, :2] for p in plans], axis=1)
+        assert pair_clearance(paths, radii).min() >= 0.0
+        states = np.array([p.state_at(t + 0.5) for p in plans])
+        controls = np.array([p.input_at(t + 0.5) for p in plans])
+    assert np.linalg.norm(states[:, :2] - goals, axis=1).max() < 0.1, states
+
+
 def test_scp_keeps_clear_of_a_moving_disc_and_a_wall() -> None:
     models, _, _ = swap(2)
     crossing = np.linspace([1.2, -1.2], [-1.2, 1.2], N + 1)[None]
