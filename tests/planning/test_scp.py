@@ -112,31 +112,46 @@ def test_scp_is_as_good_as_the_coupled_nlp_where_bases_cross() -> None:
     assert costs[1] > 1.0  # the obstacle and the other base cost something
 
 
+def replanned(
+    models: tuple[RobotModel, ...],
+    starts: np.ndarray,
+    goals: np.ndarray,
+    replans: int,
+    *,
+    hold_first: bool = False,
+) -> np.ndarray:
+    """The states (R, 3) after ``replans`` SCP replans 0.5 s apart, each from where the last
+    plans reach, with references straight to ``goals`` (the first to where the bases stand if
+    ``hold_first``); every plan keeps every pair apart at every knot."""
+    planner = LevelSCP(models, H, BOUNDS, SETTINGS)
+    states, controls = starts.copy(), np.zeros((len(models), 2))
+    radii = np.array([m.radius_m for m in models])
+    for k in range(replans):
+        t = 0.5 * k
+        targets = states[:, :2] if hold_first and k == 0 else goals
+        refs = np.stack(
+            [
+                reference_path(np.stack([x[:2], g]), 0.8 * m.v_max_mps, H, N)
+                for x, g, m in zip(states, targets, models, strict=True)
+            ]
+        )
+        none = np.zeros(len(models))
+        plans, stats = planner.solve(t, states, controls, refs, none, none, Obstacles.empty(N))
+        assert plans is not None, stats
+        paths = np.stack([p.states[:, :2] for p in plans], axis=1)
+        assert pair_clearance(paths, radii).min() >= 0.0
+        states = np.array([p.state_at(t + 0.5) for p in plans])
+        controls = np.array([p.input_at(t + 0.5) for p in plans])
+    return states
+
+
 def test_bases_meeting_head_on_pass_each_other_over_replans() -> None:
     """Two bases swapping head-on, replanned every 0.5 s along their last plans: the SCP's
     half-planes between moving bodies are turned so that each keeps to its right, so the pair
     does not stop nose to nose (a first-order model of a standing unicycle cannot move sideways)
     but passes, apart at every knot of every plan."""
     models, starts, _ = swap(2)
-    planner = LevelSCP(models, H, BOUNDS, SETTINGS)
-    states, controls = starts.copy(), np.zeros((2, 2))
-    radii = np.array([m.radius_m for m in models])
-    for k in range(16):
-        t = 0.5 * k
-        refs = np.stack(
-            [
-                reference_path(np.stack([x[:2], -s[:2]]), 0.8 * m.v_max_mps, H, N)
-                for x, s, m in zip(states, starts, models, strict=True)
-            ]
-        )
-        plans, stats = planner.solve(
-            t, states, controls, refs, np.zeros(2), np.zeros(2), Obstacles.empty(N)
-        )
-        assert plans is not None, stats
-        paths = np.stack([p.states[:, :2] for p in plans], axis=1)
-        assert pair_clearance(paths, radii).min() >= 0.0
-        states = np.array([p.state_at(t + 0.5) for p in plans])
-        controls = np.array([p.input_at(t + 0.5) for p in plans])
+    states = replanned(models, starts, -starts[:, :2], 16)
     # Each is past the other, on the far half of the line it started on.
     along = np.einsum("rd,rd->r", states[:, :2], starts[:, :2])
     assert np.all(along < 0.0), along
@@ -151,26 +166,7 @@ def test_bases_stopped_nose_to_nose_get_going_again() -> None:
     models = (CATALOG["scout2"], CATALOG["scout2"])
     starts = np.array([[-0.3, 0.0, 0.0], [0.3, 0.0, np.pi]])
     goals = np.array([[1.5, 0.0], [-1.5, 0.0]])
-    planner = LevelSCP(models, H, BOUNDS, SETTINGS)
-    states, controls = starts.copy(), np.zeros((2, 2))
-    radii = np.array([m.radius_m for m in models])
-    for k in range(17):
-        t = 0.5 * k
-        targets = states[:, :2] if k == 0 else goals  # the first plan holds them still
-        refs = np.stack(
-            [
-                reference_path(np.stack([x[:2], g]), 0.8 * m.v_max_mps, H, N)
-                for x, g, m in zip(states, targets, models, strict=True)
-            ]
-        )
-        plans, stats = planner.solve(
-            t, states, controls, refs, np.zeros(2), np.zeros(2), Obstacles.empty(N)
-        )
-        assert plans is not None, stats
-        paths = np.stack([p.states[:, :2] for p in plans], axis=1)
-        assert pair_clearance(paths, radii).min() >= 0.0
-        states = np.array([p.state_at(t + 0.5) for p in plans])
-        controls = np.array([p.input_at(t + 0.5) for p in plans])
+    states = replanned(models, starts, goals, 17, hold_first=True)
     assert np.linalg.norm(states[:, :2] - goals, axis=1).max() < 0.1, states
 
 
