@@ -12,7 +12,9 @@ each linearised about the previous one's solution.
 from the present state, :math:`\bar x_{i,k+1} = F(\bar x_{ik}, \bar u_{ik})` with ``F`` one RK4
 step of the unicycle :math:`\dot x = v\cos\theta, \dot y = v\sin\theta, \dot\theta = \omega`
 (CasADi gives ``F``, its Jacobians and the roll-out). It starts from the previous solution
-shifted by the time elapsed, or from the reference path, made feasible for the drive.
+shifted by the time elapsed, or from the reference path, made feasible for the drive (the
+reference path too for a base whose shifted plan stands still while its reference moves: a
+standing unicycle's linearisation cannot move it sideways, so it would stand for good).
 
 **One QP** in every base's states and controls:
 
