@@ -324,7 +324,6 @@ class LevelSCP:
         two bases stopped nose to nose would stay so. Whether the guess is cold (some base's
         laid along its reference): a cold replan runs ``COLD_ITERATIONS``."""
         N, h = self.settings.knots, self.step_s
-        along = self._along(states, refs)
         if self._previous is not None:
             t_prev, U_prev = self._previous
             shift = round((t0_s - t_prev) / h)
@@ -333,9 +332,10 @@ class LevelSCP:
                 standing = np.abs(U[..., 0]).max(axis=1) * h < STANDING_M
                 meant = np.linalg.norm(refs[:, -1] - refs[:, 0], axis=-1) > N * STANDING_M
                 reseed = standing & meant
-                U[reseed] = along[reseed]
+                if reseed.any():
+                    U[reseed] = self._along(states[reseed], refs[reseed])
                 return U, bool(reseed.any())
-        return along, True
+        return self._along(states, refs), True
 
     def _along(self, states: Array, refs: Array) -> Array:
         """Controls (R, N, 2) that run each base along its reference path."""
