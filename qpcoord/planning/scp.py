@@ -58,7 +58,9 @@ search. The QPs per replan are fixed (``COLD_ITERATIONS``, ``SCP_ITERATIONS``; f
 a step changes nothing or none improves), so a plan is the same on any machine. A solve fails
 only when the first QP does (OSQP finds it infeasible: its iterate meets every hard row, so it
 should not). Every clearance row is tightened by ``CLEARANCE_BACKOFF_M`` against OSQP's
-tolerance.
+tolerance. Each QP starts OSQP from the iterate (the slacks at the iterate's violations) and
+from the dual solution of the same rows (:func:`row_keys`) in the last QP, or in the previous
+replan's last one, shifted by the knots elapsed.
 """
 
 from __future__ import annotations
@@ -119,11 +121,41 @@ OSQP_SETTINGS: dict[str, Any] = {
     "adaptive_rho_interval": 50, "check_termination": 5, "verbose": False,
 }  # fmt: skip
 Index = NDArray[np.intp]
+Keys = NDArray[np.int64]
 _ACCEPTED = {
     osqp.SolverStatus.OSQP_SOLVED,
     osqp.SolverStatus.OSQP_SOLVED_INACCURATE,
     osqp.SolverStatus.OSQP_MAX_ITER_REACHED,
 }
+
+
+#: The kinds of rows a key tells apart (see :func:`row_keys`).
+X0, DYNAMICS, DRIVE, FIRST_CHANGE, CHANGE, HEADING, PAIR, DISC, EDGE, WALL = range(10)
+#: Set in the key of the bound ``s >= 0`` of a soft row's slack.
+SLACK_KEY = np.int64(1) << 60
+_KNOT_BITS, _INDEX_BITS, _COMP_BITS = 12, 16, 6
+
+
+def row_keys(
+    kind: int, a: ArrayLike = 0, b: ArrayLike = 0, knot: ArrayLike = 0, comp: ArrayLike = 0
+) -> Keys:
+    """The identity of QP rows (broadcast): their ``kind``, the bases or obstacles ``a, b`` they
+    are about, the ``knot`` and the component. A row's dual solution is carried to the row of
+    the same key in the next QP, and to the row ``shift`` knots earlier in the next replan
+    (:func:`shifted_keys`); the knot is the key's lowest bits."""
+    key = np.int64(kind) << np.int64(_COMP_BITS) | np.asarray(comp, np.int64)
+    key = key << np.int64(_INDEX_BITS) | np.asarray(a, np.int64)
+    key = key << np.int64(_INDEX_BITS) | np.asarray(b, np.int64)
+    return np.asarray(key << np.int64(_KNOT_BITS) | np.asarray(knot, np.int64))
+
+
+def shifted_keys(keys: Keys, shift: int) -> Keys:
+    """``keys`` of a replan as the rows of the same constraints ``shift`` knots later are
+    keyed; rows of the present state keep theirs, rows of knots already past get ``-1``."""
+    kind = (keys & ~SLACK_KEY) >> np.int64(_KNOT_BITS + 2 * _INDEX_BITS + _COMP_BITS)
+    knot = keys & np.int64((1 << _KNOT_BITS) - 1)
+    moved = np.where(knot >= shift, keys - shift, -1)
+    return np.asarray(np.where(kind == X0, keys, moved))
 
 
 @lru_cache(maxsize=16)
@@ -172,12 +204,15 @@ class _Rows:
         self.vals: list[NDArray[Any]] = []
         self.lo: list[NDArray[Any]] = []
         self.up: list[NDArray[Any]] = []
+        self.keys: list[Keys] = []
         self.count = 0
-        #: Soft rows: columns (m, c), values (m, c), lower bounds (m,).
-        self.soft: list[tuple[NDArray[Any], NDArray[Any], NDArray[Any]]] = []
+        #: Soft rows: columns (m, c), values (m, c), lower bounds (m,), keys (m,).
+        self.soft: list[tuple[NDArray[Any], NDArray[Any], NDArray[Any], Keys]] = []
 
-    def add(self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike, up: ArrayLike) -> None:
-        """Rows with ``cols`` and ``vals`` of shape (m, c), bounds (m,)."""
+    def add(
+        self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike, up: ArrayLike, keys: ArrayLike
+    ) -> None:
+        """Rows with ``cols`` and ``vals`` of shape (m, c), bounds and keys (m,)."""
         c, v = np.atleast_2d(cols), np.atleast_2d(vals)
         m = c.shape[0]
         self.rows.append(np.repeat(self.count + np.arange(m), c.shape[1]))
@@ -185,49 +220,67 @@ class _Rows:
         self.vals.append(v.ravel())
         self.lo.append(np.broadcast_to(np.asarray(lo, float), (m,)))
         self.up.append(np.broadcast_to(np.asarray(up, float), (m,)))
+        self.keys.append(np.broadcast_to(np.asarray(keys, np.int64), (m,)))
         self.count += m
 
-    def add_clearance(self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike) -> None:
+    def add_clearance(self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike, keys: Keys) -> None:
         """Rows ``vals . z[cols] >= lo``: hard where the iterate meets them (so it is feasible
         for every hard row), else ``vals . z[cols] + s >= lo`` with a slack ``s >= 0`` each
         (added by :meth:`build`)."""
         c, v = np.atleast_2d(cols), np.atleast_2d(vals)
         bound = np.broadcast_to(np.asarray(lo, float) + CLEARANCE_BACKOFF_M, (c.shape[0],))
         met = np.einsum("mc,mc->m", v, self.iterate[c]) >= bound
-        self.add(c[met], v[met], bound[met], np.inf)
+        self.add(c[met], v[met], bound[met], np.inf, keys[met])
         if not met.all():
-            self.soft.append((c[~met], v[~met], bound[~met]))
+            self.soft.append((c[~met], v[~met], bound[~met], keys[~met]))
 
-    def build(self, variables: int) -> tuple[sp.csc_matrix, Array, Array, int]:
-        """``(A, lo, up, slacks)``: the slacks are the variables after ``variables``."""
-        slacks = 0
-        for cols, vals, lo in self.soft:
+    def build(self, variables: int) -> tuple[sp.csc_matrix, Array, Array, Keys, Array]:
+        """``(A, lo, up, keys, slacks)``: the slack variables follow ``variables``; ``slacks``
+        is their value at the iterate (its violation of each soft row)."""
+        violations: list[Array] = []
+        for cols, vals, lo, keys in self.soft:
             m = cols.shape[0]
-            s = variables + slacks + np.arange(m)
-            self.add(np.column_stack([cols, s]), np.column_stack([vals, np.ones(m)]), lo, np.inf)
-            slacks += m
-        if slacks:
-            s = variables + np.arange(slacks)
-            self.add(s[:, None], np.ones((slacks, 1)), 0.0, np.inf)
+            s = variables + sum(v.size for v in violations) + np.arange(m)
+            self.add(np.column_stack([cols, s]), np.column_stack([vals, np.ones(m)]), lo, np.inf,
+                     keys)  # fmt: skip
+            violations.append(lo - np.einsum("mc,mc->m", vals, self.iterate[cols]))
+        slacks = np.concatenate(violations) if violations else np.zeros(0)
+        if slacks.size:
+            s = variables + np.arange(slacks.size)
+            self.add(s[:, None], np.ones((slacks.size, 1)), 0.0, np.inf,
+                     np.concatenate([k for *_, k in self.soft]) | SLACK_KEY)  # fmt: skip
         A = sp.coo_matrix(
             (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))),
-            shape=(self.count, variables + slacks),
+            shape=(self.count, variables + slacks.size),
         ).tocsc()
-        return A, np.concatenate(self.lo), np.concatenate(self.up), slacks
+        A.eliminate_zeros()  # the box's rows and the linearised dynamics hold exact zeros
+        lo, up, keys = (np.concatenate(x) for x in (self.lo, self.up, self.keys))
+        return A, lo, up, keys, slacks
 
 
 class _Session:
     """The QPs of one replan: OSQP updated in place while the pattern of rows stays the same (which
     rows are soft depends on the iterate, so it may not), else set up anew; each QP starts from
-    the iterate and, with the same rows, from the last one's dual solution."""
+    the iterate and from the dual solution of the rows of the same keys in the last QP (or, for
+    the first QP of a replan, the previous replan's last, shifted)."""
 
-    def __init__(self) -> None:
+    def __init__(self, duals: tuple[Keys, Array] | None = None) -> None:
         self.solver: osqp.OSQP | None = None
         self.pattern: tuple[bytes, bytes, tuple[int, int]] | None = None
-        self.y: Array | None = None
+        #: The last QP's row keys and dual solution.
+        self.duals = duals
+        #: OSQP's iterations on the last QP.
+        self.iterations = 0
 
     def solve(
-        self, P: sp.csc_matrix, q: Array, A: sp.csc_matrix, lo: Array, up: Array, guess: Array
+        self,
+        P: sp.csc_matrix,
+        q: Array,
+        A: sp.csc_matrix,
+        lo: Array,
+        up: Array,
+        keys: Keys,
+        guess: Array,
     ) -> tuple[Array | None, str]:
         """The QP's solution (or ``None``) and OSQP's status."""
         pattern = (A.indices.tobytes(), A.indptr.tobytes(), A.shape)
@@ -236,17 +289,26 @@ class _Session:
         else:
             self.solver = osqp.OSQP(algebra="builtin")
             self.solver.setup(P=P, q=q, A=A, l=lo, u=up, **OSQP_SETTINGS)
-            self.pattern, self.y = pattern, None
-        if self.y is not None:
-            self.solver.warm_start(x=guess, y=self.y)
-        else:
-            self.solver.warm_start(x=guess)
+            self.pattern = pattern
+        self.solver.warm_start(x=guess, y=self._carried(keys))
         result = self.solver.solve(raise_error=False)
+        self.iterations = int(result.info.iter)
         if result.info.status_val not in _ACCEPTED or result.x is None:
-            self.solver = self.pattern = self.y = None
+            self.solver = self.pattern = self.duals = None
             return None, str(result.info.status)
-        self.y = np.asarray(result.y)
+        self.duals = (keys, np.asarray(result.y))
         return np.asarray(result.x), str(result.info.status)
+
+    def _carried(self, keys: Keys) -> Array:
+        """The last dual solution on the rows ``keys``: a row's of the same key, else 0."""
+        y = np.zeros(keys.size)
+        if self.duals is not None:
+            old_keys, old_y = self.duals
+            order = np.argsort(old_keys, kind="stable")
+            at = np.minimum(np.searchsorted(old_keys[order], keys), order.size - 1)
+            found = old_keys[order[at]] == keys
+            y[found] = old_y[order[at[found]]]
+        return y
 
 
 @dataclass
@@ -258,6 +320,8 @@ class LevelSCP:
     bounds: Array
     settings: PlannerSettings = field(default_factory=PlannerSettings)
     _previous: tuple[float, Array] | None = field(default=None, init=False)
+    #: The last QP's row keys and dual solution, of the replan at ``_previous[0]``.
+    _duals: tuple[Keys, Array] | None = field(default=None, init=False)
 
     @property
     def robots(self) -> int:
@@ -282,7 +346,7 @@ class LevelSCP:
         problem = (controls, refs, goal_headings, heading_on, obstacles)
         merit = self._merit(X, U, *problem)
         trust = HEADING_TRUST_RAD
-        session = _Session()
+        session = _Session(self._carried_duals(t0_s))
         iterations, status, solved = 0, "", False
         for _ in range(COLD_ITERATIONS if cold else SCP_ITERATIONS):
             target, status = self._qp(states, X, U, trust, session, *problem)
@@ -310,10 +374,21 @@ class LevelSCP:
         wall_ms = (time.perf_counter() - start) * 1e3
         stats = SolveStats(solved, status, iterations, wall_ms)
         if not solved:
-            self._previous = None
+            self._previous = self._duals = None
             return None, stats
-        self._previous = (t0_s, U)
+        self._previous, self._duals = (t0_s, U), session.duals
         return [Plan(t0_s, self.step_s, X[i], U[i]) for i in range(self.robots)], stats
+
+    def _carried_duals(self, t0_s: float) -> tuple[Keys, Array] | None:
+        """The previous replan's last duals, keyed as the same rows are now (shifted by the
+        knots elapsed); ``None`` after a cold start or a failure."""
+        if self._previous is None or self._duals is None:
+            return None
+        shift = round((t0_s - self._previous[0]) / self.step_s)
+        if not 0 <= shift < self.settings.knots:
+            return None
+        keys, y = self._duals
+        return shifted_keys(keys, shift), y
 
     def _guess(self, t0_s: float, states: Array, refs: Array) -> tuple[Array, bool]:
         """Controls (R, N, 2): the previous ones shifted by the time elapsed (the last held),
@@ -431,7 +506,8 @@ class LevelSCP:
         c3 = np.arange(3)
         # Present states.
         rows.add(lay.state(i_all[:, None], 0, c3).reshape(-1, 1), np.ones((3 * R, 1)),
-                 states.ravel(), states.ravel())  # fmt: skip
+                 states.ravel(), states.ravel(),
+                 row_keys(X0, a=i_all[:, None], comp=c3).ravel())  # fmt: skip
         # Dynamics linearised about the iterate: x_{k+1} - A x_k - B u_k = F - A xb - B ub.
         xb, ub = X[:, :-1].reshape(-1, 3), U.reshape(-1, 2)
         F, A, B = (np.asarray(v) for v in self._functions[1](xb.T, ub.T))
@@ -450,32 +526,37 @@ class LevelSCP:
             axis=2,
         )
         vals = np.concatenate([np.ones((R * N, 3, 1)), -A, -B], axis=2)
-        rows.add(cols.reshape(-1, 6), vals.reshape(-1, 6), rhs.ravel(), rhs.ravel())
+        rows.add(cols.reshape(-1, 6), vals.reshape(-1, 6), rhs.ravel(), rhs.ravel(),
+                 row_keys(DYNAMICS, a=ii[:, None], knot=kk[:, None], comp=c3).ravel())  # fmt: skip
         # The drive: bounds, change per knot from the present controls, skid-steer wheels.
         G, g = self._drive_polygon
         cu = lay.control(i_all[:, None, None], k_all[None, :, None], np.arange(2))  # (R, N, 2)
         skid = np.array([m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps)
                          for m in self.models])  # fmt: skip
-        for c in range(G.shape[1]):
+        for c in range(0, G.shape[1], 2):  # G's rows come in pairs, the second minus the first
             mine = i_all if c < 4 else i_all[skid]  # the others' last rows repeat the box
-            rows.add(cu[mine].reshape(-1, 2), np.repeat(G[mine, c], N, axis=0), -np.inf,
-                     np.repeat(g[mine, c], N))  # fmt: skip
+            rows.add(cu[mine].reshape(-1, 2), np.repeat(G[mine, c], N, axis=0),
+                     -np.repeat(g[mine, c + 1], N), np.repeat(g[mine, c], N),
+                     row_keys(DRIVE, a=mine[:, None], knot=k_all, comp=c).ravel())  # fmt: skip
         step = self._change_per_knot
         for c in range(2):
             first = cu[:, 0, c]
             rows.add(first[:, None], np.ones((R, 1)), controls[:, c] - step[:, c],
-                     controls[:, c] + step[:, c])  # fmt: skip
+                     controls[:, c] + step[:, c],
+                     row_keys(FIRST_CHANGE, a=i_all, comp=c))  # fmt: skip
             later = np.stack([cu[:, 1:, c], cu[:, :-1, c]], axis=-1).reshape(-1, 2)
             rows.add(later, np.tile([1.0, -1.0], (later.shape[0], 1)),
-                     -np.repeat(step[:, c], N - 1), np.repeat(step[:, c], N - 1))  # fmt: skip
+                     -np.repeat(step[:, c], N - 1), np.repeat(step[:, c], N - 1),
+                     row_keys(CHANGE, i_all[:, None], knot=k_all[1:], comp=c).ravel())  # fmt: skip
         # Trust region on the headings.
         theta = lay.state(i_all[:, None], np.arange(1, N + 1)[None], 2).reshape(-1, 1)
         rows.add(theta, np.ones_like(theta, dtype=float),
-                 X[:, 1:, 2].ravel() - trust_rad, X[:, 1:, 2].ravel() + trust_rad)  # fmt: skip
+                 X[:, 1:, 2].ravel() - trust_rad, X[:, 1:, 2].ravel() + trust_rad,
+                 row_keys(HEADING, a=i_all[:, None], knot=k_all + 1).ravel())  # fmt: skip
         self._clearance_rows(rows, lay, states, X, obstacles)
-        A_qp, lo, up, slacks = rows.build(n)
-        P, q = self._cost(lay, controls, refs, goal_headings, heading_on, slacks)
-        z, status = session.solve(P, q, A_qp, lo, up, np.concatenate([guess, np.zeros(slacks)]))
+        A_qp, lo, up, keys, slacks = rows.build(n)
+        P, q = self._cost(lay, controls, refs, goal_headings, heading_on, slacks.size)
+        z, status = session.solve(P, q, A_qp, lo, up, keys, np.concatenate([guess, slacks]))
         if z is None:
             return None, status
         U_new = z[lay.control(i_all[:, None, None], k_all[None, :, None], np.arange(2))]
@@ -506,7 +587,8 @@ class LevelSCP:
             vals = np.concatenate([n_vec, -n_vec], axis=-1)
             lo = np.broadcast_to(need[ii, jj][:, None], (ii.size, N))
             near = (gap - need)[ii, jj][:, None] <= (speed[ii] + speed[jj])[:, None] * h * k
-            rows.add_clearance(cols[near], vals[near], lo[near])
+            keys = row_keys(PAIR, a=ii[:, None], b=jj[:, None], knot=k)
+            rows.add_clearance(cols[near], vals[near], lo[near], keys[near])
         # Discs on time-indexed paths.
         extra = radius + s.margin_m
         discs, edges = obstacles.reach_by_robot(states[:, :2], speed * h * N, extra)
@@ -518,7 +600,7 @@ class LevelSCP:
             apart = np.linalg.norm(centre - states[i, :2], axis=1) - obstacles.radii_m[o]
             near = apart - extra[i] <= speed[i] * h * k
             cols = np.stack([px[i], px[i] + 1], axis=-1)
-            rows.add_clearance(cols[near], n_vec[near], lo[near])
+            rows.add_clearance(cols[near], n_vec[near], lo[near], row_keys(DISC, i, o, k)[near])
         # Static edges, through the point of each closest to the iterate.
         for e, i in zip(*np.nonzero(edges), strict=True):
             a, b = obstacles.edges[e]
@@ -528,18 +610,21 @@ class LevelSCP:
             start = closest_on_segments(states[i : i + 1, :2], a[None], b[None])[0, 0]
             near = np.linalg.norm(states[i, :2] - start) - extra[i] <= speed[i] * h * k
             cols = np.stack([px[i], px[i] + 1], axis=-1)
-            rows.add_clearance(cols[near], n_vec[near], lo[near])
+            rows.add_clearance(cols[near], n_vec[near], lo[near], row_keys(EDGE, i, e, k)[near])
         # Walls.
         low, high = self.bounds[:2], self.bounds[2:]
         for i in range(R):
             reach = speed[i] * h * k
             for c in range(2):
-                for sign, wall in ((1.0, low[c] + radius[i]), (-1.0, high[c] - radius[i])):
+                for side, (sign, wall) in enumerate(
+                    ((1.0, low[c] + radius[i]), (-1.0, high[c] - radius[i]))
+                ):
                     near = sign * (states[i, c] - wall) <= reach
                     if near.any():
                         lo = np.full(int(near.sum()), sign * wall)
+                        keys = row_keys(WALL, i, 2 * c + side, k)[near]
                         rows.add_clearance(px[i][near][:, None] + c, np.full((lo.size, 1), sign),
-                                           lo)  # fmt: skip
+                                           lo, keys)  # fmt: skip
 
     def _merit(
         self,

@@ -247,3 +247,47 @@ def test_a_level_of_six_scouts_swapping_across_a_circle_arrives() -> None:
     row = solve(generated("circle", 6, 0, model="scout2", same_priority=True), "qp").run_row()
     assert row["success"] and row["collisions"] == 0, row
     assert row["solver_failures"] == 0, row
+
+
+def test_keys_follow_their_rows_to_the_next_replan() -> None:
+    """A row at knot ``k`` is the row at knot ``k - shift`` of a replan ``shift`` knots later
+    (a soft row's slack bound with it); the present state's rows stay; past knots drop out."""
+    knots = np.arange(6)
+    pair = scp.row_keys(scp.PAIR, 2, 5, knots)
+    assert np.array_equal(scp.shifted_keys(pair, 2)[2:], scp.row_keys(scp.PAIR, 2, 5, knots[:4]))
+    assert np.all(scp.shifted_keys(pair, 2)[:2] == -1)
+    slack = pair | scp.SLACK_KEY
+    assert np.array_equal(scp.shifted_keys(slack, 2)[2:], pair[:4] | scp.SLACK_KEY)
+    present = scp.row_keys(scp.X0, a=np.arange(3), comp=1)
+    assert np.array_equal(scp.shifted_keys(present, 4), present)
+    assert np.unique(np.concatenate([pair, slack, present])).size == 15
+
+
+def test_a_qp_starts_from_the_duals_of_the_same_rows(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The duals of a solved QP are carried by key to the same QP with its rows in reverse
+    order, each to its own row; started from them (and its primal solution) OSQP needs under
+    half the iterations it needs from zero duals."""
+    qps: list[tuple[Any, ...]] = []
+    solve_qp = scp._Session.solve
+
+    def recording(self: scp._Session, *args: Any) -> tuple[np.ndarray | None, str]:
+        qps.append(args)
+        return solve_qp(self, *args)
+
+    monkeypatch.setattr(scp._Session, "solve", recording)
+    models, _, _ = swap(4)
+    plans_of(LevelSCP(models, H, BOUNDS, SETTINGS), 4, Obstacles.empty(N))
+    P, q, A, lo, up, keys, _ = qps[1]  # a QP with rows between every pair
+    assert np.any(scp.shifted_keys(keys, 0) >> 44 == scp.PAIR << 6)
+    first = scp._Session()
+    z, _ = solve_qp(first, P, q, A, lo, up, keys, np.zeros(P.shape[0]))
+    assert z is not None and first.duals is not None
+    assert np.array_equal(scp._Session(first.duals)._carried(keys[::-1]), first.duals[1][::-1])
+    backwards = A.tocsr()[::-1].tocsc()
+    runs = {}
+    for carried in (True, False):
+        again = scp._Session(first.duals if carried else None)
+        z_again, status = solve_qp(again, P, q, backwards, lo[::-1], up[::-1], keys[::-1], z)
+        assert z_again is not None and status == "solved"
+        runs[carried] = again.iterations
+    assert 2 * runs[True] <= runs[False], runs
