@@ -172,6 +172,32 @@ def unicycle_functions(step_s: float, knots: int) -> tuple[ca.Function, ca.Funct
     return rk4.mapaccum(knots), linearised
 
 
+@lru_cache(maxsize=16)
+def drive_projection(knots: int, rows: int) -> ca.Function:
+    """``U (2, N), u0 (2,), step (2,), G (rows, 2), g (rows,) -> U' (2, N)``: the controls
+    ``U`` made to meet a drive's bounds ``G u <= g`` and ``|u_k - u_{k-1}| <= step`` knot by
+    knot, each moved from the one before (``u0`` first, which meets them) toward its target as
+    far as the change bounds and then the polygon allow."""
+    U = ca.SX.sym("U", 2, knots)
+    prev = ca.SX.sym("u0", 2)
+    step = ca.SX.sym("step", 2)
+    G = ca.SX.sym("G", rows, 2)
+    g = ca.SX.sym("g", rows)
+    inputs = [U, prev, step, G, g]
+    out = []
+    for k in range(knots):
+        direction = ca.fmin(ca.fmax(U[:, k], prev - step), prev + step) - prev
+        slack = ca.fmax(g - G @ prev, 0.0)
+        rate = G @ direction
+        fraction: Any = 1.0
+        for r in range(rows):  # only the rows the step moves toward can stop it
+            stop = ca.if_else(rate[r] > 1e-12, slack[r] / ca.fmax(rate[r], 1e-12), ca.inf)
+            fraction = ca.fmin(fraction, stop)
+        prev = prev + fraction * direction
+        out.append(prev)
+    return ca.Function("drive_projection", inputs, [ca.horzcat(*out)])
+
+
 @dataclass(frozen=True)
 class _Layout:
     """Where each base's states and controls sit in the QP's variable vector."""
@@ -425,23 +451,15 @@ class LevelSCP:
         return np.stack([length / h, np.diff(heading, axis=1) / h], axis=-1)
 
     def _feasible(self, U: Array, present: Array) -> Array:
-        """``U`` (R, N, 2) made to meet the drive's bounds knot by knot: each control moved from
-        the one before (the present one first, which meets them) toward its target as far as
-        the change bounds and then the drive's polygon allow."""
+        """``U`` (R, N, 2) made to meet the drive's bounds knot by knot (see
+        :func:`drive_projection`), every base in one call."""
+        R, N = U.shape[:2]
         G, g = self._drive_polygon  # (R, 8, 2), (R, 8)
-        Gt = G.transpose(0, 2, 1)
-        step = self._change_per_knot
-        out = np.empty_like(U)
-        prev = present.astype(float)
-        for k in range(U.shape[1]):
-            direction = np.clip(U[:, k], prev - step, prev + step) - prev
-            slack = np.maximum(g - (prev[:, None, :] @ Gt)[:, 0], 0.0)
-            rate = (direction[:, None, :] @ Gt)[:, 0]
-            toward = rate > 1e-12  # only the rows the step moves toward can stop it
-            limits = np.where(toward, slack, np.inf) / np.where(toward, rate, 1.0)
-            prev = prev + np.minimum(limits.min(axis=1), 1.0)[:, None] * direction
-            out[:, k] = prev
-        return out
+        projected = self._functions[2](
+            U.transpose(2, 0, 1).reshape(2, R * N), present.T, self._change_per_knot.T,
+            G.transpose(1, 0, 2).reshape(G.shape[1], 2 * R), g.T,
+        )  # fmt: skip
+        return np.asarray(projected).reshape(2, R, N).transpose(1, 2, 0)
 
     @cached_property
     def _change_per_knot(self) -> Array:
@@ -467,11 +485,18 @@ class LevelSCP:
         return np.array(G, float), np.array(g, float)
 
     @cached_property
-    def _functions(self) -> tuple[ca.Function, ca.Function]:
-        """``(rollout, linearised)`` of :func:`unicycle_functions` mapped over every base
-        (and, for the linearisation, every knot): one call each per iterate."""
-        rollout, linearised = unicycle_functions(self.step_s, self.settings.knots)
-        return rollout.map(self.robots), linearised.map(self.robots * self.settings.knots)
+    def _functions(self) -> tuple[ca.Function, ca.Function, ca.Function]:
+        """``(rollout, linearised, projection)`` of :func:`unicycle_functions` and
+        :func:`drive_projection` mapped over every base (and, for the linearisation, every
+        knot): one call each per iterate."""
+        N = self.settings.knots
+        rollout, linearised = unicycle_functions(self.step_s, N)
+        rows = self._drive_polygon[1].shape[1]
+        return (
+            rollout.map(self.robots),
+            linearised.map(self.robots * N),
+            drive_projection(N, rows).map(self.robots),
+        )
 
     def _rollout(self, states: Array, U: Array) -> Array:
         """States (R, N+1, 3) that ``U`` (R, N, 2) drives the bases to from ``states``."""
