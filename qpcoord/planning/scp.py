@@ -52,7 +52,11 @@ if no step improves, the QP is solved again in a trust region a quarter the size
 The new controls are rolled out again through ``F``, so a plan is always consistent with the
 model. Only rows that can bind take part: pairs, obstacles, edges and walls
 within reach of the horizon (the robots' top speeds), as for the NLP's slots; nothing within
-reach is left out. OSQP is bounded by iterations (``OSQP_ITERATIONS``, its rho adapted every
+reach is left out. Of those, a row the iterate meets by more than ``LAZY_MARGIN_M`` is deferred:
+if the QP's solution violates one, the deferred rows it comes near are added and the QP solved
+again from its solution and duals, so the last solution meets every row (a relaxation whose
+solution is feasible solves the whole QP), while the factorisation carries only the rows near
+binding. OSQP is bounded by iterations (``OSQP_ITERATIONS``, its rho adapted every
 fixed number of them), never by time; a QP stopped there still gives a direction for the line
 search. The QPs per replan are fixed (``COLD_ITERATIONS``, ``SCP_ITERATIONS``; fewer only when
 a step changes nothing or none improves), so a plan is the same on any machine. A solve fails
@@ -65,6 +69,7 @@ replan's last one, shifted by the knots elapsed.
 
 from __future__ import annotations
 
+import itertools
 import time
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
@@ -106,6 +111,14 @@ STANDING_M = 1e-3
 #: 10 % above IPOPT's. Not a guarantee (a solution may still violate a row by more); the merit
 #: on the true clearances judges every step.
 CLEARANCE_BACKOFF_M = 0.005
+#: A clearance row the iterate meets by more than this (m) is left out of the QP unless its
+#: solution violates one; then the rows left out that the solution meets by less than a
+#: quarter of this are added and the QP solved again (from its solution and duals), in the
+#: ``LAZY_ROUNDS``-th round every row left out. The last solution meets every row, as if none
+#: had been left out; most rows between the bases of a large level are far from binding, and
+#: they are what makes OSQP's factorisation fill.
+LAZY_MARGIN_M = 0.5
+LAZY_ROUNDS = 3
 #: Fractions of the step toward a QP's solution tried, longest first, until one improves the
 #: merit (the cost with every clearance's violation priced as the slacks are).
 STEP_FRACTIONS = (1.0, 0.5, 0.25, 0.125)
@@ -220,8 +233,9 @@ class _Layout:
 
 
 class _Rows:
-    """Linear rows ``lo <= A z <= up`` gathered as triplets; clearance rows the iterate ``z``
-    violates are soft, with a slack each."""
+    """Linear rows ``lo <= A z <= up`` gathered as triplets. A clearance row the iterate
+    violates is soft, with a slack each; one it meets by more than ``LAZY_MARGIN_M`` is
+    deferred, left out until a QP's solution violates it (:meth:`admit`)."""
 
     def __init__(self, iterate: Array) -> None:
         self.iterate = iterate
@@ -232,8 +246,14 @@ class _Rows:
         self.up: list[NDArray[Any]] = []
         self.keys: list[Keys] = []
         self.count = 0
-        #: Soft rows: columns (m, c), values (m, c), lower bounds (m,), keys (m,).
-        self.soft: list[tuple[NDArray[Any], NDArray[Any], NDArray[Any], Keys]] = []
+        #: The slacks' values at the iterate: its violation of each soft row.
+        self.violations: list[Array] = []
+        #: Deferred rows: columns (m, c), values (m, c), lower bounds (m,), keys (m,).
+        self.deferred: list[tuple[NDArray[Any], NDArray[Any], NDArray[Any], Keys]] = []
+
+    @property
+    def slacks(self) -> int:
+        return sum(v.size for v in self.violations)
 
     def add(
         self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike, up: ArrayLike, keys: ArrayLike
@@ -251,33 +271,52 @@ class _Rows:
 
     def add_clearance(self, cols: ArrayLike, vals: ArrayLike, lo: ArrayLike, keys: Keys) -> None:
         """Rows ``vals . z[cols] >= lo``: hard where the iterate meets them (so it is feasible
-        for every hard row), else ``vals . z[cols] + s >= lo`` with a slack ``s >= 0`` each
-        (added by :meth:`build`)."""
+        for every hard row), deferred where it meets them by more than ``LAZY_MARGIN_M``, else
+        ``vals . z[cols] + s >= lo`` with a slack ``s >= 0`` each (the slacks are the variables
+        after the iterate's)."""
         c, v = np.atleast_2d(cols), np.atleast_2d(vals)
         bound = np.broadcast_to(np.asarray(lo, float) + CLEARANCE_BACKOFF_M, (c.shape[0],))
-        met = np.einsum("mc,mc->m", v, self.iterate[c]) >= bound
+        margin = np.einsum("mc,mc->m", v, self.iterate[c]) - bound
+        far, soft = margin > LAZY_MARGIN_M, margin < 0.0
+        met = ~far & ~soft
         self.add(c[met], v[met], bound[met], np.inf, keys[met])
-        if not met.all():
-            self.soft.append((c[~met], v[~met], bound[~met], keys[~met]))
+        if far.any():
+            self.deferred.append((c[far], v[far], bound[far], keys[far]))
+        if soft.any():
+            m = int(soft.sum())
+            s = self.iterate.size + self.slacks + np.arange(m)
+            self.add(np.column_stack([c[soft], s]), np.column_stack([v[soft], np.ones(m)]),
+                     bound[soft], np.inf, keys[soft])  # fmt: skip
+            self.add(s[:, None], np.ones((m, 1)), 0.0, np.inf, keys[soft] | SLACK_KEY)
+            self.violations.append(-margin[soft])
 
-    def build(self, variables: int) -> tuple[sp.csc_matrix, Array, Array, Keys, Array]:
-        """``(A, lo, up, keys, slacks)``: the slack variables follow ``variables``; ``slacks``
-        is their value at the iterate (its violation of each soft row)."""
-        violations: list[Array] = []
-        for cols, vals, lo, keys in self.soft:
-            m = cols.shape[0]
-            s = variables + sum(v.size for v in violations) + np.arange(m)
-            self.add(np.column_stack([cols, s]), np.column_stack([vals, np.ones(m)]), lo, np.inf,
-                     keys)  # fmt: skip
-            violations.append(lo - np.einsum("mc,mc->m", vals, self.iterate[cols]))
-        slacks = np.concatenate(violations) if violations else np.zeros(0)
-        if slacks.size:
-            s = variables + np.arange(slacks.size)
-            self.add(s[:, None], np.ones((slacks.size, 1)), 0.0, np.inf,
-                     np.concatenate([k for *_, k in self.soft]) | SLACK_KEY)  # fmt: skip
+    def admit(self, z: Array, *, every: bool = False) -> bool:
+        """Add the deferred rows to the QP as hard rows (the iterate meets them) if ``z``
+        violates one: those ``z`` meets by less than ``LAZY_MARGIN_M / 4`` (``every``: all of
+        them), so that the next solution, near ``z``, is unlikely to violate another; whether
+        there were any."""
+        if not any(
+            np.any(np.einsum("mc,mc->m", v, z[c]) < bound) for c, v, bound, _ in self.deferred
+        ):
+            return False
+        kept, admitted = [], False
+        for c, v, bound, keys in self.deferred:
+            near = np.einsum("mc,mc->m", v, z[c]) < bound + LAZY_MARGIN_M / 4
+            bad = np.ones(bound.size, bool) if every else near
+            if bad.any():
+                self.add(c[bad], v[bad], bound[bad], np.inf, keys[bad])
+                admitted = True
+            if not bad.all():
+                kept.append((c[~bad], v[~bad], bound[~bad], keys[~bad]))
+        self.deferred = kept
+        return admitted
+
+    def build(self) -> tuple[sp.csc_matrix, Array, Array, Keys, Array]:
+        """``(A, lo, up, keys, slacks)``, ``slacks`` the slacks' values at the iterate."""
+        slacks = np.concatenate(self.violations) if self.violations else np.zeros(0)
         A = sp.coo_matrix(
             (np.concatenate(self.vals), (np.concatenate(self.rows), np.concatenate(self.cols))),
-            shape=(self.count, variables + slacks.size),
+            shape=(self.count, self.iterate.size + slacks.size),
         ).tocsc()
         A.eliminate_zeros()  # the box's rows and the linearised dynamics hold exact zeros
         lo, up, keys = (np.concatenate(x) for x in (self.lo, self.up, self.keys))
@@ -524,7 +563,6 @@ class LevelSCP:
         s = self.settings
         R, N = self.robots, s.knots
         lay = _Layout(R, N)
-        n = R * lay.per_robot
         guess = np.concatenate([np.concatenate([X[i].ravel(), U[i].ravel()]) for i in range(R)])
         rows = _Rows(guess)
         i_all, k_all = np.arange(R), np.arange(N)
@@ -579,9 +617,15 @@ class LevelSCP:
                  X[:, 1:, 2].ravel() - trust_rad, X[:, 1:, 2].ravel() + trust_rad,
                  row_keys(HEADING, a=i_all[:, None], knot=k_all + 1).ravel())  # fmt: skip
         self._clearance_rows(rows, lay, states, X, obstacles)
-        A_qp, lo, up, keys, slacks = rows.build(n)
+        A_qp, lo, up, keys, slacks = rows.build()
         P, q = self._cost(lay, controls, refs, goal_headings, heading_on, slacks.size)
-        z, status = session.solve(P, q, A_qp, lo, up, keys, np.concatenate([guess, slacks]))
+        start = np.concatenate([guess, slacks])
+        for rounds in itertools.count(1):  # until no deferred row is violated
+            z, status = session.solve(P, q, A_qp, lo, up, keys, start)
+            if z is None or not rows.admit(z, every=rounds == LAZY_ROUNDS):
+                break
+            A_qp, lo, up, keys, _ = rows.build()
+            start = z
         if z is None:
             return None, status
         U_new = z[lay.control(i_all[:, None, None], k_all[None, :, None], np.arange(2))]

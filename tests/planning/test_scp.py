@@ -265,8 +265,9 @@ def test_keys_follow_their_rows_to_the_next_replan() -> None:
 
 def test_a_qp_starts_from_the_duals_of_the_same_rows(monkeypatch: pytest.MonkeyPatch) -> None:
     """The duals of a solved QP are carried by key to the same QP with its rows in reverse
-    order, each to its own row; started from them (and its primal solution) OSQP needs under
-    half the iterations it needs from zero duals."""
+    order, each to its own row. Every QP of a cold start, solved again so from its primal
+    solution: with its duals carried OSQP takes at most half the iterations it takes from zero
+    duals (median over the QPs; a QP can take more)."""
     qps: list[tuple[Any, ...]] = []
     solve_qp = scp._Session.solve
 
@@ -277,17 +278,72 @@ def test_a_qp_starts_from_the_duals_of_the_same_rows(monkeypatch: pytest.MonkeyP
     monkeypatch.setattr(scp._Session, "solve", recording)
     models, _, _ = swap(4)
     plans_of(LevelSCP(models, H, BOUNDS, SETTINGS), 4, Obstacles.empty(N))
-    P, q, A, lo, up, keys, _ = qps[1]  # a QP with rows between every pair
-    assert np.any(scp.shifted_keys(keys, 0) >> 44 == scp.PAIR << 6)
-    first = scp._Session()
-    z, _ = solve_qp(first, P, q, A, lo, up, keys, np.zeros(P.shape[0]))
-    assert z is not None and first.duals is not None
-    assert np.array_equal(scp._Session(first.duals)._carried(keys[::-1]), first.duals[1][::-1])
-    backwards = A.tocsr()[::-1].tocsc()
-    runs = {}
-    for carried in (True, False):
-        again = scp._Session(first.duals if carried else None)
-        z_again, status = solve_qp(again, P, q, backwards, lo[::-1], up[::-1], keys[::-1], z)
-        assert z_again is not None and status == "solved"
-        runs[carried] = again.iterations
-    assert 2 * runs[True] <= runs[False], runs
+    assert len(qps) >= 5
+    runs: dict[bool, list[int]] = {True: [], False: []}
+    for P, q, A, lo, up, keys, _ in qps:
+        first = scp._Session()
+        z, _ = solve_qp(first, P, q, A, lo, up, keys, np.zeros(P.shape[0]))
+        assert z is not None and first.duals is not None
+        carried = scp._Session(first.duals)._carried(keys[::-1])
+        assert np.array_equal(carried, first.duals[1][::-1])
+        backwards = A.tocsr()[::-1].tocsc()
+        for carry in (True, False):
+            again = scp._Session(first.duals if carry else None)
+            z_again, status = solve_qp(again, P, q, backwards, lo[::-1], up[::-1], keys[::-1], z)
+            assert z_again is not None and status == "solved"
+            runs[carry].append(again.iterations)
+    assert 2 * np.median(runs[True]) <= np.median(runs[False]), runs
+
+
+def qps_of_a_cold_start(margin_m: float) -> list[tuple[tuple[Any, ...], np.ndarray]]:
+    """Every OSQP solve (arguments, solution) of the first SCP QP of eight bases swapping,
+    with rows met by more than ``margin_m`` at the iterate left out (``scp.LAZY_MARGIN_M``)."""
+    solved = []
+    solve_qp = scp._Session.solve
+
+    def recording(self: scp._Session, *args: Any) -> tuple[np.ndarray | None, str]:
+        z, status = solve_qp(self, *args)
+        assert z is not None, status
+        solved.append((args, z))
+        return z, status
+
+    models, starts, refs = swap(8, radius_m=2.5)
+    planner = LevelSCP(models, H, BOUNDS, SETTINGS)
+    still = np.zeros((8, 2))
+    U = planner._feasible(planner._guess(0.0, starts, refs)[0], still)
+    X = planner._rollout(starts, U)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(scp, "LAZY_MARGIN_M", margin_m)
+        patch.setattr(scp._Session, "solve", recording)
+        planner._qp(starts, X, U, scp.HEADING_TRUST_RAD, scp._Session(), still, refs,
+                    np.zeros(8), np.zeros(8), Obstacles.empty(N))  # fmt: skip
+    return solved
+
+
+def test_rows_left_out_of_a_qp_do_not_change_its_solution() -> None:
+    """Rows far from binding at the iterate are left out until the solution violates one; the
+    last solution then meets every row of the QP with none left out, to OSQP's tolerance (the
+    first, before rows are let back in, does not), and has its cost. Here every row the
+    iterate meets with room to spare is left out."""
+    full = qps_of_a_cold_start(np.inf)
+    lazy = qps_of_a_cold_start(0.0)
+    assert len(full) == 1 and len(lazy) >= 2
+    (P, q, A, lo, up, _, _), z_full = full[0]
+    assert lazy[-1][0][2].shape[0] < A.shape[0]  # rows are still left out
+
+    def violation(z: np.ndarray) -> tuple[float, float]:
+        """The worst violation of a row of the whole QP at ``z``, and OSQP's tolerance."""
+        Az = A @ z
+        eps = scp.OSQP_SETTINGS["eps_abs"] + scp.OSQP_SETTINGS["eps_rel"] * np.abs(Az).max()
+        return max(float((lo - Az).max()), float((Az - up).max())), eps
+
+    first, eps = violation(lazy[0][1])
+    assert first > 10 * eps, (first, eps)
+    last, eps = violation(lazy[-1][1])
+    assert last <= eps, (last, eps)
+
+    def cost(x: np.ndarray) -> float:
+        return float(0.5 * x @ (P @ x + P.T @ x - P.diagonal() * x) + q @ x)
+
+    z = lazy[-1][1]
+    assert abs(cost(z) - cost(z_full)) <= 1e-3 * abs(cost(z_full)), (cost(z), cost(z_full))
