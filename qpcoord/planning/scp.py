@@ -295,14 +295,12 @@ class _Rows:
         violates one: those ``z`` meets by less than ``LAZY_MARGIN_M / 4`` (``every``: all of
         them), so that the next solution, near ``z``, is unlikely to violate another; whether
         there were any."""
-        if not any(
-            np.any(np.einsum("mc,mc->m", v, z[c]) < bound) for c, v, bound, _ in self.deferred
-        ):
+        values = [np.einsum("mc,mc->m", v, z[c]) for c, v, _, _ in self.deferred]
+        if not any(np.any(x < d[2]) for x, d in zip(values, self.deferred, strict=True)):
             return False
         kept, admitted = [], False
-        for c, v, bound, keys in self.deferred:
-            near = np.einsum("mc,mc->m", v, z[c]) < bound + LAZY_MARGIN_M / 4
-            bad = np.ones(bound.size, bool) if every else near
+        for x, (c, v, bound, keys) in zip(values, self.deferred, strict=True):
+            bad = np.full(bound.size, True) if every else x < bound + LAZY_MARGIN_M / 4
             if bad.any():
                 self.add(c[bad], v[bad], bound[bad], np.inf, keys[bad])
                 admitted = True
