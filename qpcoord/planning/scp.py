@@ -626,8 +626,7 @@ class LevelSCP:
             start = z
         if z is None:
             return None, status
-        U_new = z[lay.control(i_all[:, None, None], k_all[None, :, None], np.arange(2))]
-        return U_new, status
+        return z[cu], status
 
     def _clearance_rows(
         self, rows: _Rows, lay: _Layout, states: Array, X: Array, obstacles: Obstacles

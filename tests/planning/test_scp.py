@@ -185,6 +185,24 @@ def test_scp_keeps_clear_of_a_moving_disc_and_a_wall() -> None:
         assert d.min() >= m.radius_m, d.min()
 
 
+Solve = tuple[tuple[Any, ...], np.ndarray | None, str]
+
+
+def record_solves(patch: pytest.MonkeyPatch) -> list[Solve]:
+    """Every OSQP solve of the SCP from now on (until ``patch`` is undone): its arguments,
+    solution and status."""
+    solved: list[Solve] = []
+    solve_qp = scp._Session.solve
+
+    def recording(self: scp._Session, *args: Any) -> tuple[np.ndarray | None, str]:
+        z, status = solve_qp(self, *args)
+        solved.append((args, z, status))
+        return z, status
+
+    patch.setattr(scp._Session, "solve", recording)
+    return solved
+
+
 def test_a_qp_that_has_not_converged_still_moves_the_plans(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
@@ -192,18 +210,11 @@ def test_a_qp_that_has_not_converged_still_moves_the_plans(
     line search accepts or not, never a failed replan: with 10 iterations per QP the swap is
     still planned, apart (the straight references overlap by 0.655 m), consistent with the
     model and every bound."""
-    statuses: list[str] = []
-    solve_qp = scp._Session.solve
-
-    def recording(self: scp._Session, *args: Any) -> tuple[np.ndarray | None, str]:
-        z, status = solve_qp(self, *args)
-        statuses.append(status)
-        return z, status
-
-    monkeypatch.setattr(scp._Session, "solve", recording)
+    solved = record_solves(monkeypatch)
     monkeypatch.setitem(scp.OSQP_SETTINGS, "max_iter", 10)
     models, _, _ = swap(2)
     plans = plans_of(LevelSCP(models, H, BOUNDS, SETTINGS), 2, Obstacles.empty(N))
+    statuses = [status for *_, status in solved]
     assert "maximum iterations reached" in statuses, statuses
     for plan, m in zip(plans, models, strict=True):
         assert_obeys_the_unicycle_and_every_bound(plan, m, 1e-9)
@@ -268,16 +279,12 @@ def test_a_qp_starts_from_the_duals_of_the_same_rows(monkeypatch: pytest.MonkeyP
     order, each to its own row. Every QP of a cold start, solved again so from its primal
     solution: with its duals carried OSQP takes at most half the iterations it takes from zero
     duals (median over the QPs; a QP can take more)."""
-    qps: list[tuple[Any, ...]] = []
-    solve_qp = scp._Session.solve
-
-    def recording(self: scp._Session, *args: Any) -> tuple[np.ndarray | None, str]:
-        qps.append(args)
-        return solve_qp(self, *args)
-
-    monkeypatch.setattr(scp._Session, "solve", recording)
+    solved = record_solves(monkeypatch)
     models, _, _ = swap(4)
     plans_of(LevelSCP(models, H, BOUNDS, SETTINGS), 4, Obstacles.empty(N))
+    monkeypatch.undo()
+    qps = [args for args, *_ in solved]
+    solve_qp = scp._Session.solve
     assert len(qps) >= 5
     runs: dict[bool, list[int]] = {True: [], False: []}
     for P, q, A, lo, up, keys, _ in qps:
@@ -298,15 +305,6 @@ def test_a_qp_starts_from_the_duals_of_the_same_rows(monkeypatch: pytest.MonkeyP
 def qps_of_a_cold_start(margin_m: float) -> list[tuple[tuple[Any, ...], np.ndarray]]:
     """Every OSQP solve (arguments, solution) of the first SCP QP of eight bases swapping,
     with rows met by more than ``margin_m`` at the iterate left out (``scp.LAZY_MARGIN_M``)."""
-    solved = []
-    solve_qp = scp._Session.solve
-
-    def recording(self: scp._Session, *args: Any) -> tuple[np.ndarray | None, str]:
-        z, status = solve_qp(self, *args)
-        assert z is not None, status
-        solved.append((args, z))
-        return z, status
-
     models, starts, refs = swap(8, radius_m=2.5)
     planner = LevelSCP(models, H, BOUNDS, SETTINGS)
     still = np.zeros((8, 2))
@@ -314,10 +312,11 @@ def qps_of_a_cold_start(margin_m: float) -> list[tuple[tuple[Any, ...], np.ndarr
     X = planner._rollout(starts, U)
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(scp, "LAZY_MARGIN_M", margin_m)
-        patch.setattr(scp._Session, "solve", recording)
+        solved = record_solves(patch)
         planner._qp(starts, X, U, scp.HEADING_TRUST_RAD, scp._Session(), still, refs,
                     np.zeros(8), np.zeros(8), Obstacles.empty(N))  # fmt: skip
-    return solved
+    assert all(z is not None for _, z, _ in solved), solved
+    return [(args, z) for args, z, _ in solved if z is not None]
 
 
 def test_rows_left_out_of_a_qp_do_not_change_its_solution() -> None:
