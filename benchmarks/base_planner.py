@@ -118,7 +118,7 @@ def level_replans(
     s = generated("circle", bases, 0, model="scout2", same_priority=True)
     world = StaticWorld.from_spec(s.world)
     agents = make_agents(s, "qp", world)
-    settings = PlannerSettings(knots=s.method.plan_knots)
+    settings = PlannerSettings(knots=s.method.plan_knots, goal_tolerance_m=s.method.goal_tolerance)
     if max_coupled is not None:
         settings = dataclasses.replace(settings, max_coupled=max_coupled)
     planners = LevelPlanners(H, world.bounds, settings)

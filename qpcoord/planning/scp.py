@@ -14,7 +14,9 @@ step of the unicycle :math:`\dot x = v\cos\theta, \dot y = v\sin\theta, \dot\the
 (CasADi gives ``F``, its Jacobians and the roll-out). It starts from the previous solution
 shifted by the time elapsed, or from the reference path, made feasible for the drive (the
 reference path too for a base whose shifted plan stands still while its reference moves: a
-standing unicycle's linearisation cannot move it sideways, so it would stand for good).
+standing unicycle's linearisation cannot move it sideways, so it would stand for good). For the
+same reason a base stuck a few centimetres beside its goal is seeded by its own IPOPT NLP, the
+level's other bases as discs on their guessed paths (``_seed_short``).
 
 **One QP** in every base's states and controls:
 
@@ -83,7 +85,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from qpcoord.geometry import Array, closest_on_segments
 from qpcoord.motion.plan import Plan
-from qpcoord.planning.nlp import SolveStats
+from qpcoord.planning.nlp import LevelPlanner, SolveStats
 from qpcoord.planning.problem import Obstacles, PlannerSettings
 from qpcoord.planning.unicycle import rk4_step
 from qpcoord.robots.model import Drive, RobotModel
@@ -385,6 +387,8 @@ class LevelSCP:
     _previous: tuple[float, Array] | None = field(default=None, init=False)
     #: The last QP's row keys and dual solution, of the replan at ``_previous[0]``.
     _duals: tuple[Keys, Array] | None = field(default=None, init=False)
+    #: The NLPs of single bases, by index (see ``_seed_short``).
+    _own: dict[int, LevelPlanner] = field(default_factory=dict, init=False)
 
     @property
     def robots(self) -> int:
@@ -407,6 +411,10 @@ class LevelSCP:
         U = self._feasible(guess, controls)
         X = self._rollout(states, U)
         problem = (controls, refs, goal_headings, heading_on, obstacles)
+        seeded, dropped = self._seed_short(t0_s, states, X, U, *problem)
+        if seeded.any():
+            U = self._feasible(U, controls)
+            X = self._rollout(states, U)
         merit = self._merit(X, U, *problem)
         trust = HEADING_TRUST_RAD
         session = _Session(self._carried_duals(t0_s))
@@ -435,12 +443,71 @@ class LevelSCP:
             if moved < CONVERGED:
                 break
         wall_ms = (time.perf_counter() - start) * 1e3
-        stats = SolveStats(solved, status, iterations, wall_ms)
+        stats = SolveStats(solved, status, iterations, wall_ms, dropped)
         if not solved:
             self._previous = self._duals = None
             return None, stats
         self._previous, self._duals = (t0_s, U), session.duals
         return [Plan(t0_s, self.step_s, X[i], U[i]) for i in range(self.robots)], stats
+
+    def _seed_short(
+        self,
+        t0_s: float,
+        states: Array,
+        X: Array,
+        U: Array,
+        controls: Array,
+        refs: Array,
+        goal_headings: Array,
+        heading_on: Array,
+        obstacles: Obstacles,
+    ) -> tuple[NDArray[np.bool_], int]:
+        """Seed, in place in ``U``, every base stuck beside its goal with that base's own NLP
+        (IPOPT, :class:`~qpcoord.planning.nlp.LevelPlanner`), the level's other bases as discs
+        on their guessed paths; which were seeded, and the obstacles the NLPs left out.
+
+        Stuck: the goal is within the horizon (``heading_on``) and within the base's radius,
+        and the guess ``(X, U)`` ends outside the goal tolerance and neither nearer the goal
+        nor farther from it than the base is now by more than the tolerance. A slow unicycle's
+        linearisation cannot move it sideways (the position's derivative in the heading is
+        ``v h``): one a few centimetres beside its goal, heading along it, is a fixed point of
+        the QPs, and it never arrives. The NLP's exact Hessian sees the manoeuvre (back up
+        turning, come forward), and the QPs go on from there. A base that the guess moves away
+        from its goal (making way for others) is not stuck and is left to the QPs."""
+        tolerance = self.settings.goal_tolerance_m
+        radius = np.array([m.radius_m for m in self.models])
+        now = np.linalg.norm(states[:, :2] - refs[:, -1], axis=1)
+        then = np.linalg.norm(X[:, -1, :2] - refs[:, -1], axis=1)
+        short = (
+            heading_on.astype(bool)
+            & (now <= radius)
+            & (then > tolerance)
+            & (abs(then - now) <= tolerance)
+        )
+        seeded, dropped = np.zeros(self.robots, bool), 0
+        for i in np.flatnonzero(short):
+            others = np.arange(self.robots) != i
+            around = Obstacles(
+                np.concatenate([obstacles.paths, X[others, :, :2]]),
+                np.concatenate([obstacles.radii_m, radius[others]]),
+                obstacles.edges,
+            )
+            one = slice(i, i + 1)
+            plans, stats = self._own_nlp(int(i)).solve(
+                t0_s, states[one], controls[one], refs[one], goal_headings[one],
+                heading_on[one], around,
+            )  # fmt: skip
+            dropped += stats.dropped
+            if plans is not None:
+                U[i] = plans[0].inputs
+                seeded[i] = True
+        return seeded, dropped
+
+    def _own_nlp(self, i: int) -> LevelPlanner:
+        """Base ``i``'s own NLP (built on first use, kept for its warm starts)."""
+        if i not in self._own:
+            self._own[i] = LevelPlanner((self.models[i],), self.step_s, self.bounds, self.settings)
+        return self._own[i]
 
     def _carried_duals(self, t0_s: float) -> tuple[Keys, Array] | None:
         """The previous replan's last duals, keyed as the same rows are now (shifted by the

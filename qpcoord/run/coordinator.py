@@ -60,7 +60,7 @@ def solve(
     ranked = ranked_robots(scenario)
     scenario = resolve_priorities(scenario, world)
     agents = make_agents(scenario, update, world)
-    planner_settings = PlannerSettings(knots=m.plan_knots)
+    planner_settings = PlannerSettings(knots=m.plan_knots, goal_tolerance_m=m.goal_tolerance)
     planners = LevelPlanners(dt, world.bounds, planner_settings)
     static_obstacles = static_planning_obstacles(world, planner_settings)
     # How far a way pose can move in this sampling time's updates: exact for the QP (its

@@ -170,6 +170,46 @@ def test_bases_stopped_nose_to_nose_get_going_again() -> None:
     assert np.linalg.norm(states[:, :2] - goals, axis=1).max() < 0.1, states
 
 
+def parked_beside_its_goal(replans: int) -> np.ndarray:
+    """A Scout standing 6 cm beside its goal, heading along the goal's heading but for 0.1
+    rad, the other base of its level parked at its own goal 2 m away; its state (3,) after
+    ``replans`` SCP replans 0.5 s apart, each from where the last plan reaches, its reference
+    straight to the goal and the goal heading on."""
+    models = (CATALOG["scout2"], CATALOG["scout2"])
+    goals = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
+    states = np.array([[0.0, -0.06, 0.1], [2.0, 0.0, 0.0]])
+    planner = LevelSCP(models, H, BOUNDS, SETTINGS)
+    controls = np.zeros((2, 2))
+    for k in range(replans):
+        t = 0.5 * k
+        refs = np.stack(
+            [
+                reference_path(np.stack([x[:2], g[:2]]), 0.8, H, N)
+                for x, g in zip(states, goals, strict=True)
+            ]
+        )
+        on = np.ones(2, bool)
+        plans, stats = planner.solve(t, states, controls, refs, goals[:, 2], on, Obstacles.empty(N))
+        assert plans is not None, stats
+        states = np.array([p.state_at(t + 0.5) for p in plans])
+        controls = np.array([p.input_at(t + 0.5) for p in plans])
+    return states[0]
+
+
+def test_a_base_stuck_beside_its_goal_gets_there(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A unicycle a few centimetres beside its goal, heading along it, is a fixed point of the
+    SCP's QPs: their linearisation about a slow base cannot move it sideways. Its own NLP
+    seeds the iterate (``LevelSCP._seed_short``) with the manoeuvre, and it arrives within the
+    goal tolerance; without the seed it stays where it stands."""
+    tolerance = SETTINGS.goal_tolerance_m
+    x = parked_beside_its_goal(12)
+    assert np.linalg.norm(x[:2]) <= tolerance and abs(x[2]) <= 0.1, x
+    none = np.zeros(2, bool), 0
+    monkeypatch.setattr(LevelSCP, "_seed_short", lambda *args: none)
+    stuck = parked_beside_its_goal(12)
+    assert np.linalg.norm(stuck[:2]) > tolerance, stuck
+
+
 def test_scp_keeps_clear_of_a_moving_disc_and_a_wall() -> None:
     models, _, _ = swap(2)
     crossing = np.linspace([1.2, -1.2], [-1.2, 1.2], N + 1)[None]
