@@ -16,8 +16,9 @@ time of one replan of the whole level, median and largest over ``LEVEL_REPLANS``
 replans that failed; beside it, for 10 bases, the same level as one coupled IPOPT NLP (the
 planner of levels of up to four bases) over ``IPOPT_REPLANS`` replans, and the ratio.
 
-Last, whole runs (qp update) of the circle and crossing families with 10 Scouts in one level,
-three scenes (seeds) each: whether all arrive, contacts, makespan and the replans that failed.
+Last, whole runs (qp update) of the circle, crossing and corridor families with 10 Scouts in
+one level, three scenes (seeds) each: whether all arrive, contacts, makespan and the replans
+that failed.
 
 Run: ``python benchmarks/base_planner.py``. Targets: warm replan <= 10 ms for one base, 50 knots
 and 3 moving obstacles; <= 100 ms for a level of 10 bases.
@@ -52,6 +53,7 @@ LEVEL_REPLANS = 8
 #: and over fewer replans (it takes over ten times as long).
 IPOPT_BASES = 10
 IPOPT_REPLANS = 3
+RUN_FAMILIES = ("circle", "crossing", "corridor")
 RUN_SEEDS = (0, 1, 2)
 
 
@@ -177,7 +179,7 @@ def main() -> None:
     print()
     print("| run (10 Scouts, one level) | all arrive | contacts | makespan s | failed replans |")
     print("|---|---|---|---|---|")
-    for family in ("circle", "crossing"):
+    for family in RUN_FAMILIES:
         for seed in RUN_SEEDS:
             row = level_runs(family, 10, seed)
             print(f"| {row['scenario']} | {row['success']} | {row['collisions']} | "
