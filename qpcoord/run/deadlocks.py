@@ -20,7 +20,11 @@ the new chord back into the pocket. Its window then starts over; a resolution *c
 
 **Revised priorities.** A stuck robot whose priority was set by the ordering rule
 (``priority: auto``) also swaps priorities with the highest-priority automatically ranked robot
-that blocks it and outranks it (:mod:`qpcoord.planning.priorities`; ``priority_swaps``).
+that blocks it and outranks it (:mod:`qpcoord.planning.priorities`; ``priority_swaps``), unless
+the two have swapped before: each pair swaps at most once in a run, so the revised order
+settles after finitely many swaps. Without that rule two robots that block each other trade
+the right of way back and forth, each window giving it to the one that has just lost it, and
+neither gets through (navground's 32-agent cross: 433 swaps in 90 s, 4 of 32 robots home).
 """
 
 from __future__ import annotations
@@ -54,6 +58,8 @@ class DeadlockMonitor:
     resolved: Array = field(init=False)
     detected: Array = field(init=False)
     swaps: int = field(init=False, default=0)
+    #: The pairs ``(i, j)``, ``i < j``, that have swapped priorities (each swaps once).
+    swapped: set[tuple[int, int]] = field(init=False, default_factory=set)
 
     def __post_init__(self) -> None:
         self.ranked = list(self.ranked) or [False] * self.robots
@@ -86,12 +92,20 @@ class DeadlockMonitor:
             self._best[i], self._since[i] = distance, t_s
 
     def _swap_priority(self, i: int, blockers: list[int], agents: Sequence[Agent]) -> None:
-        """Swap priorities with the highest automatically ranked blocker that outranks ``i``."""
+        """Swap priorities with the highest automatically ranked blocker that outranks ``i``
+        and has not swapped with it before."""
         if not self.ranked[i]:
             return
-        above = [j for j in blockers if self.ranked[j] and agents[j].priority < agents[i].priority]
+        above = [
+            j
+            for j in blockers
+            if self.ranked[j]
+            and agents[j].priority < agents[i].priority
+            and (min(i, j), max(i, j)) not in self.swapped
+        ]
         if not above:
             return
         j = min(above, key=lambda k: (agents[k].priority, k))
         agents[i].priority, agents[j].priority = agents[j].priority, agents[i].priority
+        self.swapped.add((min(i, j), max(i, j)))
         self.swaps += 1

@@ -78,6 +78,25 @@ def test_a_stuck_automatic_robot_takes_its_blockers_right_of_way() -> None:
     assert agents[1].priority == 2 and agents[0].priority == 3 and agents[2].priority == 1
 
 
+def test_two_ranked_robots_that_block_each_other_swap_once() -> None:
+    # Nose to nose, each with its goal behind the other, and never moved: every window both are
+    # stuck. The lower one takes the right of way; the one that lost it, stuck in its turn, does
+    # not take it back (else the two would trade it every window and neither get through).
+    robots = [
+        robot("a", [-0.4, 0.0], [3.0, 0.0], priority="auto"),
+        robot("b", [0.4, 0.0], [-2.0, 0.0], priority="auto"),
+    ]
+    s = parse_scenario(scenario_dict(robots=robots))
+    world = StaticWorld.from_spec(s.world)
+    agents = make_agents(resolve_priorities(s, world), "force", world)
+    assert [a.priority for a in agents] == [1, 2]
+    monitor = DeadlockMonitor(2, s.method.d_r, DeadlockSettings(window_s=1.0), [True, True])
+    for step in range(100):
+        monitor.check(0.1 * step, agents, 0.1)
+    assert monitor.detected.min() >= 4, monitor.detected
+    assert monitor.swaps == 1 and [a.priority for a in agents] == [2, 1]
+
+
 def test_a_file_without_priorities_runs_with_automatic_ones() -> None:
     robots = [robot("a", [-3.0, 0.5], [3.0, 0.5]), robot("b", [3.0, -0.5], [-2.0, -0.5])]
     for r in robots:
