@@ -376,6 +376,19 @@ class _Session:
         return y
 
 
+@dataclass(frozen=True)
+class _Given:
+    """What a replan is given besides the present states: the present controls (R, 2), the
+    references (R, N+1, 2), goal headings and whether each is on (R,), and the obstacles
+    (the arguments of :meth:`LevelSCP.solve`)."""
+
+    controls: Array
+    refs: Array
+    goal_headings: Array
+    heading_on: Array
+    obstacles: Obstacles
+
+
 @dataclass
 class LevelSCP:
     """Every base of one large level planned together (see the module docstring)."""
@@ -410,17 +423,17 @@ class LevelSCP:
         guess, cold = self._guess(t0_s, states, refs)
         U = self._feasible(guess, controls)
         X = self._rollout(states, U)
-        problem = (controls, refs, goal_headings, heading_on, obstacles)
-        seeded, dropped = self._seed_short(t0_s, states, X, U, *problem)
+        given = _Given(controls, refs, goal_headings, heading_on, obstacles)
+        seeded, dropped = self._seed_short(t0_s, states, X, U, given)
         if seeded.any():
             U = self._feasible(U, controls)
             X = self._rollout(states, U)
-        merit = self._merit(X, U, *problem)
+        merit = self._merit(X, U, given)
         trust = HEADING_TRUST_RAD
         session = _Session(self._carried_duals(t0_s))
         iterations, status, solved = 0, "", False
         for _ in range(COLD_ITERATIONS if cold else SCP_ITERATIONS):
-            target, status = self._qp(states, X, U, trust, session, *problem)
+            target, status = self._qp(states, X, U, trust, session, given)
             if target is None:
                 break
             iterations += 1
@@ -428,7 +441,7 @@ class LevelSCP:
             for fraction in STEP_FRACTIONS:  # the longest step toward the QP's that improves
                 U_try = self._feasible(U + fraction * (target - U), controls)
                 X_try = self._rollout(states, U_try)
-                merit_try = self._merit(X_try, U_try, *problem)
+                merit_try = self._merit(X_try, U_try, given)
                 if merit_try < merit:
                     break
             else:  # no step improves: a smaller trust region, until it is too small to matter
@@ -456,11 +469,7 @@ class LevelSCP:
         states: Array,
         X: Array,
         U: Array,
-        controls: Array,
-        refs: Array,
-        goal_headings: Array,
-        heading_on: Array,
-        obstacles: Obstacles,
+        given: _Given,
     ) -> tuple[NDArray[np.bool_], int]:
         """Seed, in place in ``U``, every base stuck beside its goal with that base's own NLP
         (IPOPT, :class:`~qpcoord.planning.nlp.LevelPlanner`), the level's other bases as discs
@@ -474,6 +483,7 @@ class LevelSCP:
         the QPs, and it never arrives. The NLP's exact Hessian sees the manoeuvre (back up
         turning, come forward), and the QPs go on from there. A base that the guess moves away
         from its goal (making way for others) is not stuck and is left to the QPs."""
+        refs, heading_on, obstacles = given.refs, given.heading_on, given.obstacles
         tolerance = self.settings.goal_tolerance_m
         radius = np.array([m.radius_m for m in self.models])
         now = np.linalg.norm(states[:, :2] - refs[:, -1], axis=1)
@@ -494,7 +504,7 @@ class LevelSCP:
             )
             one = slice(i, i + 1)
             plans, stats = self._own_nlp(int(i)).solve(
-                t0_s, states[one], controls[one], refs[one], goal_headings[one],
+                t0_s, states[one], given.controls[one], refs[one], given.goal_headings[one],
                 heading_on[one], around,
             )  # fmt: skip
             dropped += stats.dropped
@@ -618,13 +628,10 @@ class LevelSCP:
         U: Array,
         trust_rad: float,
         session: _Session,
-        controls: Array,
-        refs: Array,
-        goal_headings: Array,
-        heading_on: Array,
-        obstacles: Obstacles,
+        given: _Given,
     ) -> tuple[Array | None, str]:
         """One convex QP about the iterate ``(X, U)``; its controls (R, N, 2), or ``None``."""
+        controls, obstacles = given.controls, given.obstacles
         s = self.settings
         R, N = self.robots, s.knots
         lay = _Layout(R, N)
@@ -683,7 +690,7 @@ class LevelSCP:
                  row_keys(HEADING, a=i_all[:, None], knot=k_all + 1).ravel())  # fmt: skip
         self._clearance_rows(rows, lay, states, X, obstacles)
         A_qp, lo, up, keys, slacks = rows.build()
-        P, q = self._cost(lay, controls, refs, goal_headings, heading_on, slacks.size)
+        P, q = self._cost(lay, given, slacks.size)
         start = np.concatenate([guess, slacks])
         for rounds in itertools.count(1):  # until no deferred row is violated
             z, status = session.solve(P, q, A_qp, lo, up, keys, start)
@@ -759,18 +766,11 @@ class LevelSCP:
                         rows.add_clearance(px[i][near][:, None] + c, np.full((lo.size, 1), sign),
                                            lo, keys)  # fmt: skip
 
-    def _merit(
-        self,
-        X: Array,
-        U: Array,
-        controls: Array,
-        refs: Array,
-        goal_headings: Array,
-        heading_on: Array,
-        obstacles: Obstacles,
-    ) -> float:
+    def _merit(self, X: Array, U: Array, given: _Given) -> float:
         """The NLP's cost of ``(X, U)`` plus every clearance's violation ``v`` (pairs, discs,
         edges, walls, at every knot) priced :math:`w_{slack}(v + v^2)`."""
+        controls, refs, obstacles = given.controls, given.refs, given.obstacles
+        goal_headings, heading_on = given.goal_headings, given.heading_on
         s = self.settings
         radius = np.array([m.radius_m for m in self.models])
         p = X[:, 1:, :2]
@@ -796,16 +796,10 @@ class LevelSCP:
         v = np.concatenate([np.maximum(x, 0.0).ravel() for x in violations])
         return cost + s.w_slack * float(np.sum(v + v**2))
 
-    def _cost(
-        self,
-        lay: _Layout,
-        controls: Array,
-        refs: Array,
-        goal_headings: Array,
-        heading_on: Array,
-        slacks: int,
-    ) -> tuple[sp.csc_matrix, Array]:
+    def _cost(self, lay: _Layout, given: _Given, slacks: int) -> tuple[sp.csc_matrix, Array]:
         """``(P, q)`` of ``z' P z / 2 + q' z``: the NLP's cost (see the module docstring)."""
+        controls, refs = given.controls, given.refs
+        goal_headings, heading_on = given.goal_headings, given.heading_on
         s = self.settings
         R, N = self.robots, s.knots
         n = R * lay.per_robot

@@ -353,8 +353,8 @@ def qps_of_a_cold_start(margin_m: float) -> list[tuple[tuple[Any, ...], np.ndarr
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(scp, "LAZY_MARGIN_M", margin_m)
         solved = record_solves(patch)
-        planner._qp(starts, X, U, scp.HEADING_TRUST_RAD, scp._Session(), still, refs,
-                    np.zeros(8), np.zeros(8), Obstacles.empty(N))  # fmt: skip
+        given = scp._Given(still, refs, np.zeros(8), np.zeros(8), Obstacles.empty(N))
+        planner._qp(starts, X, U, scp.HEADING_TRUST_RAD, scp._Session(), given)
     assert all(z is not None for _, z, _ in solved), solved
     return [(args, z) for args, z, _ in solved if z is not None]
 
