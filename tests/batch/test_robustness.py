@@ -109,7 +109,9 @@ def test_no_worker_outlives_a_killed_batch(tmp_path: Path) -> None:
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_sigterm_and_ctrl_c_stop_a_batch_cleanly(tmp_path: Path, sig: signal.Signals) -> None:
     out = tmp_path / "out"
-    proc, workers = _batch_workers(out, count=12)
+    # Enough runs that the batch is still busy when the signal comes, however fast its runs
+    # (12 of them, 0.3 s each, could all finish while a loaded machine kept this test waiting).
+    proc, workers = _batch_workers(out, count=40)
     deadline = time.monotonic() + 60
     while not list(out.glob("*/force/summary.json")) and time.monotonic() < deadline:
         time.sleep(0.05)
