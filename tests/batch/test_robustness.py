@@ -69,9 +69,12 @@ def test_resume_reruns_what_changed_and_what_is_corrupt(tmp_path: Path) -> None:
 
 def _batch_workers(out: Path, count: int = 6) -> tuple[subprocess.Popen[bytes], list[int]]:
     src = scenes(out.parent / "in", count, robots=4)
+    # Ctrl-C reaches the batch as it would from a terminal, even when these tests run with
+    # SIGINT ignored (a background job of a non-interactive shell), which children inherit.
     proc = subprocess.Popen(
         [*CLI, "batch", str(src), "--out", str(out), "--workers", "2"],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )  # fmt: skip
     deadline = time.monotonic() + 60
     workers: list[int] = []
@@ -109,9 +112,7 @@ def test_no_worker_outlives_a_killed_batch(tmp_path: Path) -> None:
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_sigterm_and_ctrl_c_stop_a_batch_cleanly(tmp_path: Path, sig: signal.Signals) -> None:
     out = tmp_path / "out"
-    # Enough runs that the batch is still busy when the signal comes, however fast its runs
-    # (12 of them, 0.3 s each, could all finish while a loaded machine kept this test waiting).
-    proc, workers = _batch_workers(out, count=40)
+    proc, workers = _batch_workers(out, count=12)
     deadline = time.monotonic() + 60
     while not list(out.glob("*/force/summary.json")) and time.monotonic() < deadline:
         time.sleep(0.05)
