@@ -37,7 +37,7 @@ class PlannerSettings:
     #: Penalty per metre of a clearance's slack in a large level's SCP (see planning.scp).
     w_slack: float = 1e3
     #: A base counts as at its goal within this (m; the scenario's ``goal_tolerance``). A large
-    #: level's SCP seeds a base whose plan stops short of a goal in reach by more (planning.scp).
+    #: level's SCP seeds a base stuck farther than this beside its goal (planning.scp).
     goal_tolerance_m: float = 0.05
 
 
