@@ -425,7 +425,7 @@ class LevelSCP:
         X = self._rollout(states, U)
         given = _Given(controls, refs, goal_headings, heading_on, obstacles)
         seeded, dropped = self._seed_short(t0_s, states, X, U, given)
-        if seeded.any():
+        if seeded:
             U = self._feasible(U, controls)
             X = self._rollout(states, U)
         merit = self._merit(X, U, given)
@@ -470,10 +470,10 @@ class LevelSCP:
         X: Array,
         U: Array,
         given: _Given,
-    ) -> tuple[NDArray[np.bool_], int]:
+    ) -> tuple[bool, int]:
         """Seed, in place in ``U``, every base stuck beside its goal with that base's own NLP
         (IPOPT, :class:`~qpcoord.planning.nlp.LevelPlanner`), the level's other bases as discs
-        on their guessed paths; which were seeded, and the obstacles the NLPs left out.
+        on their guessed paths; whether any was, and the obstacles the NLPs left out.
 
         Stuck: the goal is within the horizon (``heading_on``) and within the base's radius,
         and the guess ``(X, U)`` ends outside the goal tolerance and neither nearer the goal
@@ -485,7 +485,7 @@ class LevelSCP:
         from its goal (making way for others) is not stuck and is left to the QPs."""
         refs, heading_on, obstacles = given.refs, given.heading_on, given.obstacles
         tolerance = self.settings.goal_tolerance_m
-        radius = np.array([m.radius_m for m in self.models])
+        radius = self._radius
         now = np.linalg.norm(states[:, :2] - refs[:, -1], axis=1)
         then = np.linalg.norm(X[:, -1, :2] - refs[:, -1], axis=1)
         short = (
@@ -494,7 +494,7 @@ class LevelSCP:
             & (then > tolerance)
             & (abs(then - now) <= tolerance)
         )
-        seeded, dropped = np.zeros(self.robots, bool), 0
+        seeded, dropped = False, 0
         for i in np.flatnonzero(short):
             others = np.arange(self.robots) != i
             around = Obstacles(
@@ -510,7 +510,7 @@ class LevelSCP:
             dropped += stats.dropped
             if plans is not None:
                 U[i] = plans[0].inputs
-                seeded[i] = True
+                seeded = True
         return seeded, dropped
 
     def _own_nlp(self, i: int) -> LevelPlanner:
@@ -574,6 +574,11 @@ class LevelSCP:
             G.transpose(1, 0, 2).reshape(G.shape[1], 2 * R), g.T,
         )  # fmt: skip
         return np.asarray(projected).reshape(2, R, N).transpose(1, 2, 0)
+
+    @cached_property
+    def _radius(self) -> Array:
+        """Every base's radius (R,)."""
+        return np.array([m.radius_m for m in self.models])
 
     @cached_property
     def _change_per_knot(self) -> Array:
@@ -711,7 +716,7 @@ class LevelSCP:
         what both can close by knot ``k`` cannot bind there and is left out."""
         s, h = self.settings, self.step_s
         R, N = self.robots, s.knots
-        radius = np.array([m.radius_m for m in self.models])
+        radius = self._radius
         speed = np.array([m.v_max_mps for m in self.models])
         k = np.arange(1, N + 1)
         p = X[:, 1:, :2]  # (R, N, 2)
@@ -772,7 +777,7 @@ class LevelSCP:
         controls, refs, obstacles = given.controls, given.refs, given.obstacles
         goal_headings, heading_on = given.goal_headings, given.heading_on
         s = self.settings
-        radius = np.array([m.radius_m for m in self.models])
+        radius = self._radius
         p = X[:, 1:, :2]
         cost = s.w_ref * float(np.sum((p - refs[:, 1:]) ** 2))
         cost += s.w_goal * float(np.sum((p[:, -1] - refs[:, -1]) ** 2))

@@ -58,8 +58,8 @@ class DeadlockMonitor:
     resolved: Array = field(init=False)
     detected: Array = field(init=False)
     swaps: int = field(init=False, default=0)
-    #: The pairs ``(i, j)``, ``i < j``, that have swapped priorities (each swaps once).
-    swapped: set[tuple[int, int]] = field(init=False, default_factory=set)
+    #: The pairs of robots that have swapped priorities (each pair swaps once).
+    swapped: set[frozenset[int]] = field(init=False, default_factory=set)
 
     def __post_init__(self) -> None:
         self.ranked = list(self.ranked) or [False] * self.robots
@@ -101,11 +101,11 @@ class DeadlockMonitor:
             for j in blockers
             if self.ranked[j]
             and agents[j].priority < agents[i].priority
-            and (min(i, j), max(i, j)) not in self.swapped
+            and frozenset((i, j)) not in self.swapped
         ]
         if not above:
             return
         j = min(above, key=lambda k: (agents[k].priority, k))
         agents[i].priority, agents[j].priority = agents[j].priority, agents[i].priority
-        self.swapped.add((min(i, j), max(i, j)))
+        self.swapped.add(frozenset((i, j)))
         self.swaps += 1

@@ -204,7 +204,7 @@ def test_a_base_stuck_beside_its_goal_gets_there(monkeypatch: pytest.MonkeyPatch
     tolerance = SETTINGS.goal_tolerance_m
     x = parked_beside_its_goal(12)
     assert np.linalg.norm(x[:2]) <= tolerance and abs(x[2]) <= 0.1, x
-    none = np.zeros(2, bool), 0
+    none = False, 0
     monkeypatch.setattr(LevelSCP, "_seed_short", lambda *args: none)
     stuck = parked_beside_its_goal(12)
     assert np.linalg.norm(stuck[:2]) > tolerance, stuck
