@@ -11,7 +11,8 @@ from qpcoord import load_scenario, parse_scenario, solve
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.chords.forces import ChordParams, elastic_force, force_residual, repulsive_force
 from qpcoord.updates.force import ForceUpdate
-from qpcoord.updates.qp import ChordQp, QpSettings, QpUpdate
+from qpcoord.updates.qp import ChordQp, ChordQpData, QpSettings, QpUpdate
+from qpcoord.updates.qp.solvers import OsqpBackend, QpResult
 from qpcoord.world.obstacles import ObstacleField
 from tests.conftest import PAPER, scenario_dict
 
@@ -55,10 +56,10 @@ def test_soft_repulsion_gradient_is_eq3_at_the_linearisation_point() -> None:
     field = ObstacleField(
         disc_centres=np.array([[2.0, 0.9], [3.6, -1.0]]), disc_radii_m=np.array([0.3, 0.25])
     )
-    qp = ChordQp(6, field.count, PARAMS, QpSettings())
+    qp = ChordQp(6, PARAMS, QpSettings())
     data = qp.build(chord, field)
     A = qp.matrices(data)[1].toarray()
-    soft = slice(qp.n, qp.n + qp.n_slack)
+    soft = slice(data.pattern.n, data.pattern.n + data.pattern.n_slack)
     A_delta, lower = A[soft, : qp.n_delta], data.lower[soft]
 
     def slack_penalty(delta: np.ndarray) -> float:
@@ -82,7 +83,7 @@ def test_chord_hessian_is_positive_semidefinite() -> None:
     for _ in range(20):
         chord = Chord.straight(np.zeros(2), np.array([4.0, 0.0]), 10, Modification.FIRST)
         chord.poses[1:-1] += rng.normal(scale=0.4, size=(10, 2))
-        qp = ChordQp(10, 0, PARAMS, QpSettings(mu=1e-9, tangent_damping=1e-9))
+        qp = ChordQp(10, PARAMS, QpSettings(mu=1e-9, tangent_damping=1e-9))
         P, _ = qp.matrices(qp.build(chord, ObstacleField()))
         full = (P + P.T).toarray() - np.diag(P.diagonal())
         assert np.linalg.eigvalsh(full).min() > -1e-9
@@ -135,6 +136,86 @@ def test_force_and_qp_share_their_fixed_points(case: str) -> None:
         np.testing.assert_allclose(again.poses, limit.poses, atol=1e-6)
     if M == 1:
         np.testing.assert_allclose(by_qp.poses, by_force.poses, atol=1e-6)
+
+
+def test_pairs_out_of_range_have_no_rows_and_change_nothing() -> None:
+    """The QP of the pairs in range has the step of the QP of every pair (the rest ``-inf``)."""
+    chord = bent_chord(12, amp=0.3)
+    field = ObstacleField(
+        disc_centres=np.array([[1.2, 0.7], [3.9, -0.6], [9.0, 9.0]]),
+        disc_radii_m=np.array([0.3, 0.25, 0.3]),
+        bounds=np.array([-5.0, -5.0, 10.0, 10.0]),
+    )
+    d, _ = field.clearance(chord.poses[1:-1], PARAMS.radius_m)
+    in_range = int((d < PARAMS.d_r_m).sum())
+    assert 0 < in_range < d.size // 4  # most pairs are out of range
+
+    compact = ChordQp(12, PARAMS, QpSettings())
+    data = compact.build(chord, field)
+    assert data.pattern.n_slack == in_range
+    every = ChordQp(12, PARAMS, QpSettings())
+    every.pattern(field.count, np.arange(d.size))  # a pattern the pairs in range fit
+    full = every.build(chord, field)
+    assert full.pattern.n_slack == d.size
+    assert np.isinf(full.lower[full.pattern.n :]).sum() == d.size - in_range
+
+    steps = []
+    for qp, qp_data in ((compact, data), (every, full)):
+        result = OsqpBackend().solve(qp, qp_data)
+        assert result.found and result.x is not None
+        steps.append(qp.step(result.x))
+    assert np.abs(steps[0]).max() > 1e-2
+    np.testing.assert_allclose(steps[0], steps[1], atol=1e-8)
+
+
+def test_duals_of_pairs_that_stay_in_range_carry_over() -> None:
+    chord = bent_chord(8, amp=0.0)
+    field = ObstacleField(disc_centres=np.array([[2.0, 0.9]]), disc_radii_m=np.array([0.3]))
+    qp = ChordQp(8, PARAMS, QpSettings())
+    before = qp.build(chord, field).pattern
+    moved = ObstacleField(disc_centres=np.array([[2.4, 0.9]]), disc_radii_m=np.array([0.3]))
+    after = qp.build(chord, moved).pattern
+    assert after is not before
+    common, mine, theirs = np.intersect1d(after.pairs, before.pairs, return_indices=True)
+    assert 0 < common.size < after.n_slack  # some pairs stay, some are new
+    y = np.arange(1.0, before.n_rows + 1.0)
+    carried = after.carried_duals(y, before)
+    nd = qp.n_delta
+    np.testing.assert_array_equal(carried[:nd], y[:nd])
+    for block in range(2):  # the slacks' bounds, then the soft rows
+        mine_rows = nd + block * after.n_slack + mine
+        np.testing.assert_array_equal(carried[mine_rows], y[nd + block * before.n_slack + theirs])
+        new = np.setdiff1d(np.arange(after.n_slack), mine)
+        assert not carried[nd + block * after.n_slack + new].any()
+
+
+def test_a_chord_at_rest_keeps_its_poses_without_a_solve() -> None:
+    class Counting(OsqpBackend):
+        calls = 0
+
+        def solve(self, qp: ChordQp, data: ChordQpData) -> QpResult:
+            Counting.calls += 1
+            return super().solve(qp, data)
+
+    straight = Chord.straight(np.zeros(2), np.array([5.0, 0.0]), 10, Modification.FIRST)
+    qp = ChordQp(10, PARAMS, QpSettings())
+    data = qp.build(straight, ObstacleField())
+    assert data.at_rest
+    result = OsqpBackend().solve(qp, data)  # solved anyway: the zero step
+    assert result.found and result.x is not None
+    assert np.abs(qp.step(result.x)).max() < 1e-9
+
+    update = QpUpdate()
+    update.backend = Counting()
+    before = straight.poses.copy()
+    update.update(straight, ObstacleField(), PARAMS, 3)
+    assert Counting.calls == 0
+    np.testing.assert_array_equal(straight.poses, before)
+    near = ObstacleField(disc_centres=np.array([[2.5, 0.5]]), disc_radii_m=np.array([0.3]))
+    assert not qp.build(straight, near).at_rest
+    update.update(straight, near, PARAMS, 3)
+    assert Counting.calls == 3
+    assert np.abs(straight.poses - before).max() > 1e-2
 
 
 def test_backends_agree_on_one_qp() -> None:

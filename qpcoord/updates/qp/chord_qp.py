@@ -46,8 +46,10 @@ where they are free. Run to convergence, either method stops somewhere on that s
 depends on the path taken; a fast Newton step along the chord even makes way poses bunch. That
 is why the damping along the chord is the force method's.
 
-The sparsity pattern is fixed for a given (M, K): every pair has its rows, inactive ones with a
-lower bound of ``-inf``, so a persistent solver can be updated instead of set up again.
+Only pairs in range have a slack and rows (:class:`QpPattern`): out of range a row would read
+``-inf <= ...`` and its slack would stay at zero, so the QP is the same without them. The
+sparsity pattern is fixed while the set of pairs in range is, and a persistent solver is updated
+instead of set up again; when the set changes, the duals of the pairs that stay carry over.
 """
 
 from __future__ import annotations
@@ -57,6 +59,7 @@ from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp
+from numpy.typing import NDArray
 
 from qpcoord.chords.chord import Chord
 from qpcoord.chords.forces import ChordParams, elastic_force, elastic_jacobian
@@ -64,6 +67,12 @@ from qpcoord.geometry import Array
 from qpcoord.world.obstacles import ObstacleField
 
 Coupling = Literal["chord", "pose"]
+
+#: Net force per way pose (N) below which a chord is at rest. ``delta = 0`` solves the QP iff
+#: ``ef + rf = 0``; below this force the exact step is under ``AT_REST / mu`` = 1e-9 m at the
+#: default ``mu``, within OSQP's own tolerance, so no QP is solved. Straight chords in free
+#: space sit at about 1e-16 N.
+AT_REST = 1e-12
 
 
 @dataclass(frozen=True)
@@ -87,41 +96,138 @@ class QpSettings:
 
 
 @dataclass(frozen=True)
+class Sparsity:
+    """A fixed CSC pattern, and where values produced in another order go in it.
+
+    Attributes:
+        shape: the matrix's shape.
+        indices, indptr: CSC row indices and column pointers (rows sorted within a column).
+        perm: ``values[perm]`` puts values given in entry order into CSC order.
+    """
+
+    shape: tuple[int, int]
+    indices: NDArray[np.int64]
+    indptr: NDArray[np.int64]
+    perm: NDArray[np.int64]
+
+    @classmethod
+    def of(
+        cls, rows: NDArray[np.int64], cols: NDArray[np.int64], shape: tuple[int, int]
+    ) -> Sparsity:
+        """The pattern of distinct entries ``(rows[e], cols[e])``."""
+        perm = np.lexsort((rows, cols))
+        counts = np.bincount(cols, minlength=shape[1])
+        indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        return cls(shape, rows[perm].astype(np.int64), indptr, perm.astype(np.int64))
+
+    def matrix(self, data: Array) -> sp.csc_matrix:
+        """The matrix with values ``data`` in CSC order."""
+        return sp.csc_matrix((data, self.indices, self.indptr), shape=self.shape)
+
+
+@dataclass(frozen=True)
+class QpPattern:
+    """The sparsity of one chord QP: the pairs that have rows, and ``P``'s and ``A``'s pattern.
+
+    A pair (way pose ``j``, obstacle ``k``) has a slack and rows only while it is in range
+    (``d_jk < d_r``). Out of range its row would be ``-inf <= ...`` and its slack would sit at
+    zero, so leaving both out changes nothing but the size: in a crowd most pairs are out of
+    range, and a QP of all ``M K`` pairs is mostly empty rows. A pattern is kept while no new
+    pair comes into range; the rows of pairs that left it meanwhile read ``-inf <= ...``.
+
+    Attributes:
+        obstacles: ``K``, the obstacles the pairs index.
+        pairs: flat pair indices ``j K + k`` of the pairs with rows, ascending.
+        P: ``P``'s upper triangle.
+        A: the constraint matrix.
+    """
+
+    obstacles: int
+    pairs: NDArray[np.int64]
+    P: Sparsity
+    A: Sparsity
+
+    @property
+    def n_slack(self) -> int:
+        return int(self.pairs.size)
+
+    @property
+    def n(self) -> int:
+        """Variables: the steps and one slack per pair."""
+        return self.A.shape[1]
+
+    @property
+    def n_rows(self) -> int:
+        return self.A.shape[0]
+
+    def holds(self, obstacles: int, active: NDArray[np.int64]) -> bool:
+        """Whether QPs whose pairs in range are ``active`` fit this pattern."""
+        if obstacles != self.obstacles or active.size > self.pairs.size:
+            return False
+        at = np.minimum(np.searchsorted(self.pairs, active), max(self.pairs.size - 1, 0))
+        return bool(np.all(self.pairs[at] == active)) if active.size else True
+
+    def carried_duals(self, y: Array, before: QpPattern) -> Array:
+        """The duals ``y`` of a QP of pattern ``before``, moved to this pattern's rows.
+
+        Rows of pairs in both keep their duals, the steps' box rows too; new pairs start at
+        zero. Obstacles are matched by index, so across a change of ``K`` only the steps' rows
+        carry.
+        """
+        nd = self.n - self.n_slack
+        out = np.zeros(self.n_rows)
+        out[:nd] = y[:nd]
+        if before.obstacles != self.obstacles or not self.n_slack:
+            return out
+        _, mine, theirs = np.intersect1d(self.pairs, before.pairs, return_indices=True)
+        for b in range((self.n_rows - nd) // self.n_slack):
+            out[nd + b * self.n_slack + mine] = y[nd + b * before.n_slack + theirs]
+        return out
+
+
+@dataclass(frozen=True)
 class ChordQpData:
     """One QP in OSQP form ``min ½ x^T P x + q^T x, l <= A x <= u``; ``x = [delta, s]``.
 
-    ``A_data`` are the values of ``A``'s fixed pattern in CSC order; ``P`` and ``A`` themselves
-    are shared by every QP of the same shape.
+    ``P_data`` and ``A_data`` are the values of ``pattern``'s matrices in CSC order.
+    ``at_rest``: the net force ``ef + rf`` on every moving way pose is below :data:`AT_REST`,
+    so the zero step solves the QP (see :meth:`ChordQp.build`).
     """
 
+    pattern: QpPattern
     q: Array
     P_data: Array
     A_data: Array
     lower: Array
     upper: Array
+    at_rest: bool = False
 
 
 class ChordQp:
-    """Builds the QPs of one robot's chord; the matrices' pattern is built once per shape."""
+    """Builds the QPs of one robot's chord; a pattern is built once and kept while it holds."""
 
-    def __init__(
-        self, way_poses: int, obstacles: int, params: ChordParams, settings: QpSettings
-    ) -> None:
-        M, K = way_poses, obstacles
-        self.M, self.K = M, K
+    def __init__(self, way_poses: int, params: ChordParams, settings: QpSettings) -> None:
+        self.M = way_poses
         self.params, self.settings = params, settings
-        self.n_delta = 2 * M
-        self.n_slack = M * K
-        self.n = self.n_delta + self.n_slack
-        self.P, self._p_perm = _fixed_pattern(*self._hessian_pattern(), (self.n, self.n))
-        self.A, self._a_perm = _fixed_pattern(*self._pattern(), (self.n_rows, self.n))
+        self.n_delta = 2 * way_poses
+        self._pattern: QpPattern | None = None
+        self._hessians: dict[int, Sparsity] = {}
 
-    @property
-    def n_rows(self) -> int:
-        hard = self.n_slack if self.settings.d_safe_m is not None else 0
-        return self.n + self.n_slack + hard
+    def pattern(self, obstacles: int, active: NDArray[np.int64]) -> QpPattern:
+        """The pattern of the last QP if QPs with pairs ``active`` in range fit it, else anew."""
+        last = self._pattern
+        if last is not None and last.holds(obstacles, active):
+            return last
+        ns = active.size
+        n = self.n_delta + ns
+        if ns not in self._hessians:
+            self._hessians[ns] = Sparsity.of(*self._hessian_pattern(ns), (n, n))
+        rows = n + (2 if self.settings.d_safe_m is not None else 1) * ns
+        A = Sparsity.of(*self._pattern_entries(obstacles, active), (rows, n))
+        self._pattern = QpPattern(obstacles, active, self._hessians[ns], A)
+        return self._pattern
 
-    def _hessian_pattern(self) -> tuple[Array, Array]:
+    def _hessian_pattern(self, n_slack: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """Upper triangle of the block-tridiagonal ``H_e`` (2x2 blocks), then the slack diagonal."""
         M = self.M
         j = np.arange(M)
@@ -130,84 +236,104 @@ class ChordQp:
         i = np.arange(M - 1)
         off_r = np.stack([2 * i, 2 * i, 2 * i + 1, 2 * i + 1], axis=1).ravel()
         off_c = np.stack([2 * i + 2, 2 * i + 3, 2 * i + 2, 2 * i + 3], axis=1).ravel()
-        slack = self.n_delta + np.arange(self.n_slack)
+        slack = self.n_delta + np.arange(n_slack)
         return np.concatenate([diag_r, off_r, slack]), np.concatenate([diag_c, off_c, slack])
 
-    def hessian_values(self, points: Array) -> Array:
-        """Values of ``P`` in the order of :meth:`_hessian_pattern` for the chord ``points``."""
+    def hessian_values(self, points: Array, n_slack: int) -> Array:
+        """Values of ``P`` in the order of :meth:`_hessian_pattern` for the chord ``points``.
+
+        The diagonal blocks' entries ``d00, d01, d11`` and the off-diagonal blocks ``o`` (the
+        coupling of way pose ``j`` to ``j + 1``) are kept as flat arrays: at ``M = 20`` the
+        per-call cost of small (M, 2, 2) array operations would outweigh the arithmetic.
+        """
         p, s, M = self.params, self.settings, self.M
         if s.coupling == "chord":
             J = elastic_jacobian(points, p.k_c)
-            diag = -0.5 * (J[:, 1] + np.swapaxes(J[:, 1], 1, 2))
+            d00, d11 = -J[:, 1, 0, 0], -J[:, 1, 1, 1]
+            d01 = -0.5 * (J[:, 1, 0, 1] + J[:, 1, 1, 0])
             off = -0.5 * (J[:-1, 2] + np.swapaxes(J[1:, 0], 1, 2))
         else:
-            diag = np.broadcast_to(p.k_c * np.eye(2), (M, 2, 2)).copy()
+            d00, d11, d01 = np.full(M, p.k_c), np.full(M, p.k_c), np.zeros(M)
             off = np.zeros((M - 1, 2, 2))
-        # Gershgorin: a row's diagonal must cover the magnitudes of its off-diagonal entries.
-        row_off = np.abs(diag[:, [0, 1], [1, 0]])
-        row_off += np.concatenate([np.abs(off).sum(axis=2), np.zeros((1, 2))])
-        row_off += np.concatenate([np.zeros((1, 2)), np.abs(off).sum(axis=1)])
-        dominance = np.maximum(row_off - diag[:, [0, 1], [0, 1]], 0.0)
-        diag[:, [0, 1], [0, 1]] += dominance
+        # Gershgorin: a row's diagonal must cover the magnitudes of its off-diagonal entries --
+        # its own block's, the block to the next way pose's (row of ``o``) and the block to the
+        # previous one's (column of ``o``, the lower triangle being ``o^T``).
+        a = np.abs(off)
+        row0, row1 = np.abs(d01), np.abs(d01)
+        row0[:-1] += a[:, 0, 0] + a[:, 0, 1]
+        row1[:-1] += a[:, 1, 0] + a[:, 1, 1]
+        row0[1:] += a[:, 0, 0] + a[:, 1, 0]
+        row1[1:] += a[:, 0, 1] + a[:, 1, 1]
+        d00 = d00 + np.maximum(row0 - d00, 0.0)
+        d11 = d11 + np.maximum(row1 - d11, 0.0)
         mu_t = s.tangent_damping if s.tangent_damping is not None else 1.0 / p.alpha
-        diag += damping_blocks(points, s.mu, mu_t)
-        values = [
-            np.stack([diag[:, 0, 0], diag[:, 0, 1], diag[:, 1, 1]], axis=1).ravel(),
-            off.reshape(-1),
-            np.full(self.n_slack, p.k_r),
-        ]
-        return np.concatenate(values)
+        damping = damping_blocks(points, s.mu, mu_t)
+        diagonal = np.stack(
+            [d00 + damping[:, 0, 0], d01 + damping[:, 0, 1], d11 + damping[:, 1, 1]], axis=1
+        )
+        return np.concatenate([diagonal.ravel(), off.reshape(-1), np.full(n_slack, p.k_r)])
 
-    def _pattern(self) -> tuple[Array, Array]:
+    def _pattern_entries(
+        self, obstacles: int, active: NDArray[np.int64]
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         """Rows and columns of A's entries, in the order ``A_data`` values are produced."""
-        M, K, nd = self.M, self.K, self.n_delta
-        box_r = np.arange(self.n)
-        j = np.arange(M * K) // K if K else np.zeros(0, int)
-        pair = np.arange(M * K)
-        soft_r = self.n + np.repeat(pair, 3)
+        nd, ns = self.n_delta, active.size
+        n = nd + ns
+        box_r = np.arange(n)
+        j = active // obstacles if ns else np.zeros(0, int)
+        pair = np.arange(ns)
+        soft_r = n + np.repeat(pair, 3)
         soft_c = np.stack([2 * j, 2 * j + 1, nd + pair], axis=1).ravel()
         rows, cols = [box_r, soft_r], [box_r, soft_c]
         if self.settings.d_safe_m is not None:
-            rows.append(self.n + self.n_slack + np.repeat(pair, 2))
+            rows.append(n + ns + np.repeat(pair, 2))
             cols.append(np.stack([2 * j, 2 * j + 1], axis=1).ravel())
         return np.concatenate(rows), np.concatenate(cols)
 
     def build(self, chord: Chord, field: ObstacleField) -> ChordQpData:
         """The QP of one iteration at the present chord."""
         p, s = self.params, self.settings
-        M, K = self.M, self.K
+        M, K = self.M, field.count
         interior = chord.poses[1:-1]
         ef = elastic_force(chord.poses, p.k_c)
         if K:
             d, n = field.clearance(interior, p.radius_m)
         else:
             d, n = np.zeros((M, 0)), np.zeros((M, 0, 2))
-        ranges = field.ranges(p.d_r_m)[None, :] if K else np.zeros((1, 0))
-        active = d < ranges
+        gap = (field.ranges(p.d_r_m)[None, :] - d).ravel() if K else np.zeros(0)
+        pattern = self.pattern(K, np.flatnonzero(gap > 0))
+        pairs, ns = pattern.pairs, pattern.n_slack
+        in_range = gap[pairs] > 0
+        normals = n.reshape(-1, 2)[pairs]
         moving = chord.movable()[1:-1]
+        rf = p.k_r * np.einsum("nk,nkd->nd", np.maximum(gap, 0.0).reshape(M, K), n)
+        rest = float(np.abs(np.where(moving[:, None], ef + rf, 0.0)).max(initial=0.0)) <= AT_REST
+        if s.d_safe_m is not None:  # the zero step must also keep the hard clearance
+            rest = rest and bool(np.all(d.ravel()[gap > 0] >= s.d_safe_m))
 
-        q = np.concatenate([-ef.ravel(), np.zeros(self.n_slack)])
-        values = [np.ones(self.n), np.concatenate([n, np.ones((M, K, 1))], axis=2).ravel()]
+        q = np.concatenate([-ef.ravel(), np.zeros(ns)])
+        values = [np.ones(pattern.n), np.concatenate([normals, np.ones((ns, 1))], axis=1).ravel()]
         box = np.repeat(np.where(moving, s.trust_region_m, 0.0), 2)
-        lower = [-box, np.zeros(self.n_slack), np.where(active, ranges - d, -np.inf).ravel()]
-        upper = [box, np.full(self.n_slack, np.inf), np.full(self.n_slack, np.inf)]
+        lower = [-box, np.zeros(ns), np.where(in_range, gap[pairs], -np.inf)]
+        upper = [box, np.full(ns, np.inf), np.full(ns, np.inf)]
         if s.d_safe_m is not None:
-            values.append(n.ravel())
-            lower.append(np.where(active, s.d_safe_m - d, -np.inf).ravel())
-            upper.append(np.full(self.n_slack, np.inf))
+            values.append(normals.ravel())
+            lower.append(np.where(in_range, s.d_safe_m - d.ravel()[pairs], -np.inf))
+            upper.append(np.full(ns, np.inf))
         return ChordQpData(
+            pattern=pattern,
             q=q,
-            P_data=self.hessian_values(chord.poses)[self._p_perm],
-            A_data=np.concatenate(values)[self._a_perm],
+            P_data=self.hessian_values(chord.poses, ns)[pattern.P.perm],
+            A_data=np.concatenate(values)[pattern.A.perm],
             lower=np.concatenate(lower),
             upper=np.concatenate(upper),
+            at_rest=rest,
         )
 
-    def matrices(self, data: ChordQpData) -> tuple[sp.csc_matrix, sp.csc_matrix]:
+    @staticmethod
+    def matrices(data: ChordQpData) -> tuple[sp.csc_matrix, sp.csc_matrix]:
         """``P`` (upper triangle) and ``A`` of one QP."""
-        P, A = self.P.copy(), self.A.copy()
-        P.data, A.data = data.P_data, data.A_data
-        return P, A
+        return data.pattern.P.matrix(data.P_data), data.pattern.A.matrix(data.A_data)
 
     def step(self, x: Array) -> Array:
         """The way-pose steps (M, 2) in a solution vector."""
@@ -228,9 +354,3 @@ def damping_blocks(points: Array, mu: float, mu_tangent: float) -> Array:
     tau = np.where(norm > 1e-12, tangent / np.maximum(norm, 1e-12), 0.0)
     extra = max(mu_tangent - mu, 0.0)
     return np.asarray(mu * np.eye(2) + extra * tau[:, :, None] * tau[:, None, :])
-
-
-def _fixed_pattern(rows: Array, cols: Array, shape: tuple[int, int]) -> tuple[sp.csc_matrix, Array]:
-    """A CSC matrix of the given entries and the permutation from entry order to CSC order."""
-    order = sp.csc_matrix((np.arange(1, rows.size + 1, dtype=float), (rows, cols)), shape=shape)
-    return order, order.data.astype(np.int64) - 1

@@ -5,6 +5,10 @@ the iteration takes the force step ``alpha (ef + rf)`` instead and counts one so
 The force step is the QP's large-damping limit and is always defined, so the chord keeps
 relaxing toward the same fixed points and the run goes on; keeping the chord unchanged instead
 would leave a robot with a stale plan exactly when its surroundings are hardest.
+
+A chord at rest (``ChordQpData.at_rest``: no net force, the hard clearance kept) solves its QP
+with the zero step, so it is left as it is without calling the solver -- in a crowd, every
+robot with nothing in range and a straight chord.
 """
 
 from __future__ import annotations
@@ -35,8 +39,8 @@ class QpUpdate:
 
     def _problem(self, chord: Chord, field: ObstacleField, params: ChordParams) -> ChordQp:
         qp = self._qp
-        if qp is None or qp.M != chord.way_poses or qp.K != field.count or qp.params != params:
-            qp = self._qp = ChordQp(chord.way_poses, field.count, params, self.settings)
+        if qp is None or qp.M != chord.way_poses or qp.params != params:
+            qp = self._qp = ChordQp(chord.way_poses, params, self.settings)
         return qp
 
     def update(
@@ -46,7 +50,11 @@ class QpUpdate:
         qp = self._problem(chord, field, params)
         for _ in range(iterations):
             start = time.perf_counter()
-            result = self.backend.solve(qp, qp.build(chord, field))
+            data = qp.build(chord, field)
+            if data.at_rest:
+                self.iteration_s.append(time.perf_counter() - start)
+                continue
+            result = self.backend.solve(qp, data)
             if result.found and result.x is not None:
                 step = qp.step(result.x)
             else:

@@ -1,14 +1,16 @@
 """QP backends behind one interface: OSQP's own persistent API, or any solver of qpsolvers.
 
-* ``osqp``: set up once per problem shape with ``OSQP.setup``; every later QP only changes the
+* ``osqp``: set up with ``OSQP.setup`` once per pattern (the pairs in range,
+  :class:`~qpcoord.updates.qp.chord_qp.QpPattern`); while it holds, a QP only changes the
   vectors and the values of ``P`` and ``A`` (``OSQP.update``). The primal warm start is the zero
   step -- the right guess near a fixed point, where a previous step would be a poor one -- and
-  the duals are the previous QP's. Polishing stays off: OSQP 1.x prints a line on every polished
-  solve without active constraints whatever ``verbose`` says (osqp/osqp#785), and can accept a
-  polished point worse than the ADMM one (osqp/osqp#790); a tight tolerance serves instead.
+  the duals are the previous QP's, carried to the new rows when the pattern changes. Polishing
+  stays off: OSQP 1.x prints a line on every polished solve without active constraints whatever
+  ``verbose`` says (osqp/osqp#785), and can accept a polished point worse than the ADMM one
+  (osqp/osqp#790); a tight tolerance serves instead.
 * ``qpsolvers:<name>`` (e.g. ``qpsolvers:osqp``, ``qpsolvers:daqp``): a fresh
   ``qpsolvers.Problem`` per QP, solved by ``qpsolvers.solve_problem`` with the previous solution
-  as initial guess. Inactive rows are dropped.
+  as initial guess when it has the same size.
 
 Status is never assumed: a result is ``found`` only when the solver reports an optimal solution.
 """
@@ -25,7 +27,7 @@ import scipy.sparse as sp
 
 from qpcoord.errors import UnsupportedError
 from qpcoord.geometry import Array
-from qpcoord.updates.qp.chord_qp import ChordQp, ChordQpData
+from qpcoord.updates.qp.chord_qp import ChordQp, ChordQpData, QpPattern
 
 #: OSQP accuracy: absolute and relative tolerances, and iteration cap.
 OSQP_EPS = 1e-9
@@ -47,32 +49,36 @@ class QpBackend(Protocol):
 
 
 class OsqpBackend:
-    """OSQP with setup once and ``update`` afterwards (the pattern of ``A`` is fixed)."""
+    """OSQP set up once per pattern and ``update``-d while the pattern holds."""
 
     name = "osqp"
 
     def __init__(self) -> None:
         self._solver: osqp.OSQP | None = None
-        self._shape: tuple[int, int] | None = None
+        self._pattern: QpPattern | None = None
         self._y = np.zeros(0)
 
     def solve(self, qp: ChordQp, data: ChordQpData) -> QpResult:
-        if self._solver is None or self._shape != qp.A.shape:
+        pattern = data.pattern
+        if self._solver is None or self._pattern is None or pattern is not self._pattern:
             P, A = qp.matrices(data)
             self._solver = osqp.OSQP(algebra="builtin")
             self._solver.setup(
                 P=P, q=data.q, A=A, l=data.lower, u=data.upper, verbose=False,
                 eps_abs=OSQP_EPS, eps_rel=OSQP_EPS, max_iter=OSQP_MAX_ITER, polishing=False,
             )  # fmt: skip
-            self._shape = qp.A.shape
+            if self._pattern is not None:
+                y = pattern.carried_duals(self._y, self._pattern)
+                self._solver.warm_start(x=np.zeros(pattern.n), y=y)
+            self._pattern = pattern
         else:
             self._solver.update(
                 q=data.q, l=data.lower, u=data.upper, Px=data.P_data, Ax=data.A_data
             )
-            self._solver.warm_start(x=np.zeros(qp.n), y=self._y)
+            self._solver.warm_start(x=np.zeros(pattern.n), y=self._y)
         result = self._solver.solve(raise_error=False)
         found = result.info.status_val == osqp.SolverStatus.OSQP_SOLVED
-        self._y = np.asarray(result.y) if found else np.zeros(qp.A.shape[0])
+        self._y = np.asarray(result.y) if found else np.zeros(pattern.n_rows)
         x = np.asarray(result.x) if found else None
         return QpResult(found, x, str(result.info.status), int(result.info.iter))
 
@@ -90,16 +96,14 @@ class QpsolversBackend:
 
     def solve(self, qp: ChordQp, data: ChordQpData) -> QpResult:
         P, A = qp.matrices(data)
-        rows = slice(qp.n, None)
-        G_all, lo = A[rows], data.lower[qp.n :]
-        keep = np.isfinite(lo)
-        G = sp.csc_matrix(-G_all[keep]) if keep.any() else None
-        h = -lo[keep] if keep.any() else None
+        n = data.pattern.n
+        G = sp.csc_matrix(-A[n:]) if A.shape[0] > n else None
+        h = -data.lower[n:] if A.shape[0] > n else None
         problem = qpsolvers.Problem(
             P=sp.csc_matrix(P + sp.triu(P, k=1).T), q=data.q, G=G, h=h,
-            lb=data.lower[: qp.n], ub=np.minimum(data.upper[: qp.n], 1e20),
+            lb=data.lower[:n], ub=np.minimum(data.upper[:n], 1e20),
         )  # fmt: skip
-        initvals = self._last if self._last is not None and self._last.shape == (qp.n,) else None
+        initvals = self._last if self._last is not None and self._last.shape == (n,) else None
         kwargs: dict[str, Any] = (
             {"eps_abs": OSQP_EPS, "eps_rel": OSQP_EPS, "max_iter": OSQP_MAX_ITER}
             if self.solver == "osqp"
