@@ -47,9 +47,10 @@ depends on the path taken; a fast Newton step along the chord even makes way pos
 is why the damping along the chord is the force method's.
 
 Only pairs in range have a slack and rows (:class:`QpPattern`): out of range a row would read
-``-inf <= ...`` and its slack would stay at zero, so the QP is the same without them. The
-sparsity pattern is fixed while the set of pairs in range is, and a persistent solver is updated
-instead of set up again; when the set changes, the duals of the pairs that stay carry over.
+``-inf <= ...`` and its slack would stay at zero, so the QP is the same without them. A pattern
+is kept while no new pair comes into range (the rows of pairs that leave it read ``-inf <= ...``),
+and a persistent solver is updated instead of set up again; when a new pattern is set up, the
+duals of the pairs in both carry over.
 """
 
 from __future__ import annotations
