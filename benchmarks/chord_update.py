@@ -11,8 +11,9 @@ starts from one fixed perturbed shape and is relaxed until the force-balance res
 and, because the residual's slow part is way poses sliding *along* the chord (Eq. 2 keeps any
 spacing), the iterations until the residual *across* the chord is <= 1e-6 as well.
 
-Part 2 -- one QP update inside a real run of fig 6: median and p95 of a 20-way-pose QP iteration,
-for OSQP's own persistent API and for qpsolvers.solve_problem (set up anew every call).
+Part 2 -- one QP update inside a real run of fig 6: median and p95 of a 20-way-pose QP iteration
+that solved a QP, for OSQP's own persistent API and for qpsolvers.solve_problem (set up anew every
+call), and how many iterations found the chord at rest and solved nothing.
 
 Run: ``python benchmarks/chord_update.py`` (``--quick``: M = 10, at most two discs).
 """
@@ -130,8 +131,8 @@ def part_convergence(sizes: list[int], discs: tuple[int, ...]) -> None:
 
 def part_real_run(solvers: tuple[str, ...]) -> None:
     print("\n## One QP iteration inside a real run of fig 6 (M = 20, 3 robots)\n")
-    print("| backend | iterations | median ms | p95 ms |")
-    print("|---|---|---|---|")
+    print("| backend | QPs solved | at rest, not solved | median ms | p95 ms |")
+    print("|---|---|---|---|---|")
     scenario = load_scenario(ROOT / "problems" / "paper" / "fig6_priority.yaml")
     for solver in solvers:
         method = scenario.method.model_copy(update={"qp_solver": solver})
@@ -154,7 +155,8 @@ def part_real_run(solvers: tuple[str, ...]) -> None:
             REGISTRY["qp"] = original
         samples = np.array([t for u in made for t in u.iteration_s]) * 1e3
         med, p95 = np.median(samples), np.percentile(samples, 95)
-        print(f"| {solver} | {samples.size} | {med:.3f} | {p95:.3f} |")
+        rest = sum(u.at_rest for u in made)
+        print(f"| {solver} | {samples.size} | {rest} | {med:.3f} | {p95:.3f} |")
 
 
 def main() -> None:

@@ -34,8 +34,10 @@ class QpUpdate:
         self.settings = settings or QpSettings()
         self.backend: QpBackend = make_backend(solver)
         self._qp: ChordQp | None = None
-        #: Wall time of every QP iteration (build, solve, apply), for benchmarks.
+        #: Wall time of every iteration that solved a QP (build, solve, apply), for benchmarks.
         self.iteration_s: list[float] = []
+        #: Iterations that found the chord at rest and solved nothing.
+        self.at_rest = 0
 
     def _problem(self, chord: Chord, field: ObstacleField, params: ChordParams) -> ChordQp:
         qp = self._qp
@@ -52,7 +54,7 @@ class QpUpdate:
             start = time.perf_counter()
             data = qp.build(chord, field)
             if data.at_rest:
-                self.iteration_s.append(time.perf_counter() - start)
+                self.at_rest += 1
                 continue
             result = self.backend.solve(qp, data)
             if result.found and result.x is not None:
