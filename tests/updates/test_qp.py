@@ -234,6 +234,25 @@ def test_backends_agree_on_one_qp() -> None:
     np.testing.assert_allclose(steps[2], steps[0], atol=1e-6)
 
 
+def test_backends_agree_on_a_kept_pattern_with_a_pair_out_of_range() -> None:
+    near = ObstacleField(disc_centres=np.array([[2.5, 0.6]]), disc_radii_m=np.array([0.3]))
+    farther = ObstacleField(disc_centres=np.array([[2.5, 0.95]]), disc_radii_m=np.array([0.3]))
+    probe = ChordQp(12, PARAMS, QpSettings())
+    first = probe.build(bent_chord(12, amp=0.3), near)
+    second = probe.build(bent_chord(12, amp=0.3), farther)
+    assert second.pattern is first.pattern  # kept: no new pair came into range
+    assert np.isinf(second.lower[second.pattern.n :]).any()  # a pair left it
+    chords = []
+    for solver in ("osqp", "qpsolvers:osqp", "qpsolvers:daqp"):
+        chord, update = bent_chord(12, amp=0.3), QpUpdate(QpSettings(), solver)
+        update.update(chord, near, PARAMS, 1)
+        assert update.update(chord, farther, PARAMS, 2).failures == 0
+        chords.append(chord.poses)
+    assert np.abs(chords[0] - bent_chord(12, amp=0.3).poses).max() > 1e-2
+    np.testing.assert_allclose(chords[1], chords[0], atol=1e-6)
+    np.testing.assert_allclose(chords[2], chords[0], atol=1e-6)
+
+
 def test_frozen_way_poses_do_not_move_in_the_qp() -> None:
     chord = Chord.straight(np.zeros(2), np.array([6.0, 0.0]), 5, Modification.SECOND)
     chord.pursued = 3

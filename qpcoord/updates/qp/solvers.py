@@ -10,7 +10,7 @@
   (osqp/osqp#790); a tight tolerance serves instead.
 * ``qpsolvers:<name>`` (e.g. ``qpsolvers:osqp``, ``qpsolvers:daqp``): a fresh
   ``qpsolvers.Problem`` per QP, solved by ``qpsolvers.solve_problem`` with the previous solution
-  as initial guess when it has the same size.
+  as initial guess when it has the same size; rows reading ``-inf <= ...`` are dropped.
 
 Status is never assumed: a result is ``found`` only when the solver reports an optimal solution.
 """
@@ -97,8 +97,11 @@ class QpsolversBackend:
     def solve(self, qp: ChordQp, data: ChordQpData) -> QpResult:
         P, A = qp.matrices(data)
         n = data.pattern.n
-        G = sp.csc_matrix(-A[n:]) if A.shape[0] > n else None
-        h = -data.lower[n:] if A.shape[0] > n else None
+        # Rows of pairs that left the range (``-inf <= ...``) are dropped, as not every solver
+        # takes an infinite bound.
+        keep = np.isfinite(data.lower[n:])
+        G = sp.csc_matrix(-A[n:][keep]) if keep.any() else None
+        h = -data.lower[n:][keep] if keep.any() else None
         problem = qpsolvers.Problem(
             P=sp.csc_matrix(P + sp.triu(P, k=1).T), q=data.q, G=G, h=h,
             lb=data.lower[:n], ub=np.minimum(data.upper[:n], 1e20),
