@@ -191,8 +191,7 @@ class ChordQpData:
     """One QP in OSQP form ``min ½ x^T P x + q^T x, l <= A x <= u``; ``x = [delta, s]``.
 
     ``P_data`` and ``A_data`` are the values of ``pattern``'s matrices in CSC order.
-    ``at_rest``: the net force ``ef + rf`` on every moving way pose is below :data:`AT_REST`,
-    so the zero step solves the QP (see :meth:`ChordQp.build`).
+    ``at_rest``: the zero step solves it (see :meth:`ChordQp.linearise`).
     """
 
     pattern: QpPattern
@@ -202,6 +201,22 @@ class ChordQpData:
     lower: Array
     upper: Array
     at_rest: bool = False
+
+
+@dataclass(frozen=True)
+class Linearisation:
+    """What one iteration's QP is built from: the chord ``points`` (N, 2), Eq. 2's ``ef``
+    (M, 2), every pair's clearance, normal (flat, pair ``j K + k``) and ``gap = d_r - d``, the
+    moving way poses (a mask), the pattern, and whether the chord is at rest."""
+
+    points: Array
+    ef: Array
+    clearances: Array
+    normals: Array
+    gap: Array
+    moving: Array
+    pattern: QpPattern
+    at_rest: bool
 
 
 class ChordQp:
@@ -291,44 +306,57 @@ class ChordQp:
             cols.append(np.stack([2 * j, 2 * j + 1], axis=1).ravel())
         return np.concatenate(rows), np.concatenate(cols)
 
-    def build(self, chord: Chord, field: ObstacleField) -> ChordQpData:
-        """The QP of one iteration at the present chord."""
+    def linearise(self, chord: Chord, field: ObstacleField) -> Linearisation:
+        """Eq. 2 and the clearances at the present chord, the pattern, and whether it is at rest.
+
+        At rest: ``ef + rf`` on every moving way pose is below :data:`AT_REST` and the zero step
+        keeps the hard clearance, so the zero step solves the QP and it need not be built.
+        """
         p, s = self.params, self.settings
         M, K = self.M, field.count
-        interior = chord.poses[1:-1]
         ef = elastic_force(chord.poses, p.k_c)
         if K:
-            d, n = field.clearance(interior, p.radius_m)
+            d, n = field.clearance(chord.poses[1:-1], p.radius_m)
         else:
             d, n = np.zeros((M, 0)), np.zeros((M, 0, 2))
         gap = (field.ranges(p.d_r_m)[None, :] - d).ravel() if K else np.zeros(0)
         pattern = self.pattern(K, np.flatnonzero(gap > 0))
-        pairs, ns = pattern.pairs, pattern.n_slack
-        in_range = gap[pairs] > 0
-        normals = n.reshape(-1, 2)[pairs]
         moving = chord.movable()[1:-1]
         rf = p.k_r * np.einsum("nk,nkd->nd", np.maximum(gap, 0.0).reshape(M, K), n)
         rest = float(np.abs(np.where(moving[:, None], ef + rf, 0.0)).max(initial=0.0)) <= AT_REST
-        if s.d_safe_m is not None:  # the zero step must also keep the hard clearance
+        if s.d_safe_m is not None:
             rest = rest and bool(np.all(d.ravel()[gap > 0] >= s.d_safe_m))
+        return Linearisation(
+            chord.poses, ef, d.ravel(), n.reshape(-1, 2), gap, moving, pattern, rest
+        )
 
-        q = np.concatenate([-ef.ravel(), np.zeros(ns)])
+    def build(self, chord: Chord, field: ObstacleField) -> ChordQpData:
+        """The QP of one iteration at the present chord."""
+        return self.qp_of(self.linearise(chord, field))
+
+    def qp_of(self, at: Linearisation) -> ChordQpData:
+        """The QP of one iteration at the linearisation ``at``."""
+        s, pattern = self.settings, at.pattern
+        pairs, ns = pattern.pairs, pattern.n_slack
+        in_range = at.gap[pairs] > 0
+        normals = at.normals[pairs]
+        q = np.concatenate([-at.ef.ravel(), np.zeros(ns)])
         values = [np.ones(pattern.n), np.concatenate([normals, np.ones((ns, 1))], axis=1).ravel()]
-        box = np.repeat(np.where(moving, s.trust_region_m, 0.0), 2)
-        lower = [-box, np.zeros(ns), np.where(in_range, gap[pairs], -np.inf)]
+        box = np.repeat(np.where(at.moving, s.trust_region_m, 0.0), 2)
+        lower = [-box, np.zeros(ns), np.where(in_range, at.gap[pairs], -np.inf)]
         upper = [box, np.full(ns, np.inf), np.full(ns, np.inf)]
         if s.d_safe_m is not None:
             values.append(normals.ravel())
-            lower.append(np.where(in_range, s.d_safe_m - d.ravel()[pairs], -np.inf))
+            lower.append(np.where(in_range, s.d_safe_m - at.clearances[pairs], -np.inf))
             upper.append(np.full(ns, np.inf))
         return ChordQpData(
             pattern=pattern,
             q=q,
-            P_data=self.hessian_values(chord.poses, ns)[pattern.P.perm],
+            P_data=self.hessian_values(at.points, ns)[pattern.P.perm],
             A_data=np.concatenate(values)[pattern.A.perm],
             lower=np.concatenate(lower),
             upper=np.concatenate(upper),
-            at_rest=rest,
+            at_rest=at.at_rest,
         )
 
     @staticmethod

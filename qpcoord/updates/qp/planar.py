@@ -6,8 +6,8 @@ The force step is the QP's large-damping limit and is always defined, so the cho
 relaxing toward the same fixed points and the run goes on; keeping the chord unchanged instead
 would leave a robot with a stale plan exactly when its surroundings are hardest.
 
-A chord at rest (``ChordQpData.at_rest``: no net force, the hard clearance kept) solves its QP
-with the zero step, so it is left as it is without calling the solver -- in a crowd, every
+A chord at rest (``Linearisation.at_rest``: no net force, the hard clearance kept) solves its QP
+with the zero step, so it is left as it is without building the QP -- in a crowd, every
 robot with nothing in range and a straight chord.
 """
 
@@ -52,11 +52,11 @@ class QpUpdate:
         qp = self._problem(chord, field, params)
         for _ in range(iterations):
             start = time.perf_counter()
-            data = qp.build(chord, field)
-            if data.at_rest:
+            at = qp.linearise(chord, field)
+            if at.at_rest:
                 self.at_rest += 1
                 continue
-            result = self.backend.solve(qp, data)
+            result = self.backend.solve(qp, qp.qp_of(at))
             if result.found and result.x is not None:
                 step = qp.step(result.x)
             else:
