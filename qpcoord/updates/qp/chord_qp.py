@@ -320,12 +320,13 @@ class ChordQp:
         else:
             d, n = np.zeros((M, 0)), np.zeros((M, 0, 2))
         gap = (field.ranges(p.d_r_m)[None, :] - d).ravel() if K else np.zeros(0)
-        pattern = self.pattern(K, np.flatnonzero(gap > 0))
+        active = np.flatnonzero(gap > 0)
+        pattern = self.pattern(K, active)
         moving = chord.movable()[1:-1]
         rf = p.k_r * np.einsum("nk,nkd->nd", np.maximum(gap, 0.0).reshape(M, K), n)
         rest = float(np.abs(np.where(moving[:, None], ef + rf, 0.0)).max(initial=0.0)) <= AT_REST
         if s.d_safe_m is not None:
-            rest = rest and bool(np.all(d.ravel()[gap > 0] >= s.d_safe_m))
+            rest = rest and bool(np.all(d.ravel()[active] >= s.d_safe_m))
         return Linearisation(
             chord.poses, ef, d.ravel(), n.reshape(-1, 2), gap, moving, pattern, rest
         )

@@ -60,7 +60,7 @@ class OsqpBackend:
 
     def solve(self, qp: ChordQp, data: ChordQpData) -> QpResult:
         pattern = data.pattern
-        if self._solver is None or self._pattern is None or pattern is not self._pattern:
+        if self._solver is None or pattern is not self._pattern:
             P, A = qp.matrices(data)
             self._solver = osqp.OSQP(algebra="builtin")
             self._solver.setup(
