@@ -5,14 +5,17 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import osqp
 import pytest
 
 from qpcoord import load_scenario, parse_scenario, solve
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.chords.forces import ChordParams, elastic_force, force_residual, repulsive_force
+from qpcoord.geometry import Array
 from qpcoord.updates.force import ForceUpdate
 from qpcoord.updates.qp import ChordQp, ChordQpData, QpSettings, QpUpdate
-from qpcoord.updates.qp.solvers import OsqpBackend, QpResult
+from qpcoord.updates.qp.chord_qp import QpPattern
+from qpcoord.updates.qp.solvers import OSQP_EPS, OSQP_MAX_ITER, OsqpBackend, QpResult
 from qpcoord.world.obstacles import ObstacleField
 from tests.conftest import PAPER, scenario_dict
 
@@ -251,6 +254,52 @@ def test_backends_agree_on_a_kept_pattern_with_a_pair_out_of_range() -> None:
     assert np.abs(chords[0] - bent_chord(12, amp=0.3).poses).max() > 1e-2
     np.testing.assert_allclose(chords[1], chords[0], atol=1e-6)
     np.testing.assert_allclose(chords[2], chords[0], atol=1e-6)
+
+
+class WrappedOsqp:
+    """The osqp backend's calls made through ``osqp.OSQP``, OSQP's documented Python API."""
+
+    def __init__(self) -> None:
+        self.solver: osqp.OSQP | None = None
+        self.pattern: QpPattern | None = None
+        self.y = np.zeros(0)
+
+    def solve(self, qp: ChordQp, data: ChordQpData) -> Array:
+        if self.solver is None or data.pattern is not self.pattern:
+            P, A = qp.matrices(data)
+            self.solver = osqp.OSQP(algebra="builtin")
+            self.solver.setup(
+                P=P, q=data.q, A=A, l=data.lower, u=data.upper, verbose=False, eps_abs=OSQP_EPS,
+                eps_rel=OSQP_EPS, max_iter=OSQP_MAX_ITER, polishing=False,
+            )  # fmt: skip
+            if self.pattern is not None:
+                y = data.pattern.carried_duals(self.y, self.pattern)
+                self.solver.warm_start(x=np.zeros(data.pattern.n), y=y)
+            self.pattern = data.pattern
+        else:
+            self.solver.update(q=data.q, l=data.lower, u=data.upper, Px=data.P_data, Ax=data.A_data)
+            self.solver.warm_start(x=np.zeros(data.pattern.n), y=self.y)
+        result = self.solver.solve(raise_error=True)
+        self.y = np.array(result.y)
+        return np.array(result.x)
+
+
+def test_the_osqp_backend_makes_the_calls_of_osqps_python_api_bit_for_bit() -> None:
+    """New pattern, kept pattern (a pair left the range), new pattern (a pair entered it, duals
+    carried): the same solutions to the last bit as through ``osqp.OSQP``."""
+    fields = [
+        ObstacleField(disc_centres=np.array([c]), disc_radii_m=np.array([0.3]))
+        for c in ([2.5, 0.6], [2.5, 0.95], [1.0, 0.5])
+    ]
+    qp, ours, wrapped = ChordQp(12, PARAMS, QpSettings()), OsqpBackend(), WrappedOsqp()
+    patterns = []
+    for field in fields:
+        data = qp.build(bent_chord(12, amp=0.3), field)
+        patterns.append(data.pattern)
+        result = ours.solve(qp, data)
+        assert result.found and result.x is not None
+        np.testing.assert_array_equal(result.x, wrapped.solve(qp, data))
+    assert patterns[1] is patterns[0] and patterns[2] is not patterns[1]
 
 
 def test_frozen_way_poses_do_not_move_in_the_qp() -> None:

@@ -1,8 +1,8 @@
 """QP backends behind one interface: OSQP's own persistent API, or any solver of qpsolvers.
 
-* ``osqp``: set up with ``OSQP.setup`` once per pattern (the pairs in range,
+* ``osqp``: OSQP's solver object set up once per pattern (the pairs in range,
   :class:`~qpcoord.updates.qp.chord_qp.QpPattern`); while it holds, a QP only changes the
-  vectors and the values of ``P`` and ``A`` (``OSQP.update``). The primal warm start is the zero
+  vectors and the values of ``P`` and ``A`` (OSQP's data update). The primal warm start is the zero
   step -- the right guess near a fixed point, where a previous step would be a poor one -- and
   the duals are the previous QP's, carried to the new rows when the pattern changes. Polishing
   stays off: OSQP 1.x prints a line on every polished solve without active constraints whatever
@@ -24,6 +24,7 @@ import numpy as np
 import osqp
 import qpsolvers
 import scipy.sparse as sp
+from osqp import ext_builtin as osqp_ext
 
 from qpcoord.errors import UnsupportedError
 from qpcoord.geometry import Array
@@ -32,6 +33,8 @@ from qpcoord.updates.qp.chord_qp import ChordQp, ChordQpData, QpPattern
 #: OSQP accuracy: absolute and relative tolerances, and iteration cap.
 OSQP_EPS = 1e-9
 OSQP_MAX_ITER = 10000
+#: OSQP's infinity: bounds beyond it are clipped to it.
+OSQP_INFTY = float(osqp_ext.OSQP_INFTY)
 
 
 @dataclass(frozen=True)
@@ -48,39 +51,63 @@ class QpBackend(Protocol):
     def solve(self, qp: ChordQp, data: ChordQpData) -> QpResult: ...
 
 
+def _osqp_settings() -> Any:
+    """OSQP's defaults with our tolerances, iteration cap, no polishing and no output."""
+    settings = osqp_ext.OSQPSettings()
+    osqp_ext.osqp_set_default_settings(settings)
+    settings.verbose, settings.polishing = False, False
+    settings.eps_abs, settings.eps_rel, settings.max_iter = OSQP_EPS, OSQP_EPS, OSQP_MAX_ITER
+    return settings
+
+
+def _finite(lower: Array, upper: Array) -> tuple[Array, Array]:
+    """Bounds clipped to OSQP's infinity, as ``osqp.OSQP`` does before handing them over."""
+    return np.maximum(lower, -OSQP_INFTY), np.minimum(upper, OSQP_INFTY)
+
+
 class OsqpBackend:
-    """OSQP set up once per pattern and ``update``-d while the pattern holds."""
+    """OSQP set up once per pattern and updated while the pattern holds.
+
+    It calls OSQP's compiled solver object (``osqp.ext_builtin.OSQPSolver``, the one
+    ``osqp.OSQP`` wraps) with the same data, settings and calls as ``osqp.OSQP``'s ``setup``,
+    ``update``, ``warm_start`` and ``solve`` would make -- the iterates are the same bit for bit
+    -- without that wrapper's per-call work: checks of a ``P`` that is upper triangular and
+    sorted by construction, a derivative cache, and a namespace of every ``info`` field per
+    solve, which together cost about as much as the solve of a chord QP itself.
+    """
 
     name = "osqp"
 
     def __init__(self) -> None:
-        self._solver: osqp.OSQP | None = None
+        self._solver: Any = None
         self._pattern: QpPattern | None = None
         self._y = np.zeros(0)
 
     def solve(self, qp: ChordQp, data: ChordQpData) -> QpResult:
         pattern = data.pattern
+        lower, upper = _finite(data.lower, data.upper)
         if self._solver is None or pattern is not self._pattern:
             P, A = qp.matrices(data)
-            self._solver = osqp.OSQP(algebra="builtin")
-            self._solver.setup(
-                P=P, q=data.q, A=A, l=data.lower, u=data.upper, verbose=False,
-                eps_abs=OSQP_EPS, eps_rel=OSQP_EPS, max_iter=OSQP_MAX_ITER, polishing=False,
+            self._solver = osqp_ext.OSQPSolver(
+                osqp_ext.CSC(P.astype(np.float64)), data.q.astype(np.float64),
+                osqp_ext.CSC(A.astype(np.float64)), lower, upper, A.shape[0], A.shape[1],
+                _osqp_settings(),
             )  # fmt: skip
             if self._pattern is not None:
                 y = pattern.carried_duals(self._y, self._pattern)
-                self._solver.warm_start(x=np.zeros(pattern.n), y=y)
+                self._solver.warm_start(np.zeros(pattern.n), y)
             self._pattern = pattern
         else:
-            self._solver.update(
-                q=data.q, l=data.lower, u=data.upper, Px=data.P_data, Ax=data.A_data
-            )
-            self._solver.warm_start(x=np.zeros(pattern.n), y=self._y)
-        result = self._solver.solve(raise_error=False)
-        found = result.info.status_val == osqp.SolverStatus.OSQP_SOLVED
-        self._y = np.asarray(result.y) if found else np.zeros(pattern.n_rows)
-        x = np.asarray(result.x) if found else None
-        return QpResult(found, x, str(result.info.status), int(result.info.iter))
+            self._solver.update_data_vec(data.q, lower, upper)
+            self._solver.update_data_mat(data.P_data, None, data.A_data, None)
+            self._solver.warm_start(np.zeros(pattern.n), self._y)
+        self._solver.solve()
+        info = self._solver.info
+        found = info.status_val == osqp.SolverStatus.OSQP_SOLVED
+        solution = self._solver.solution
+        self._y = np.asarray(solution.y) if found else np.zeros(pattern.n_rows)
+        x = np.asarray(solution.x) if found else None
+        return QpResult(found, x, str(info.status), int(info.iter))
 
 
 class QpsolversBackend:
