@@ -2,9 +2,10 @@
 
 For N in {2, 4, 8, 16, 32, 64} on the ``circle`` and ``random`` families (Xavier robots,
 priorities by index), each run simulates the first 5 s (50 sampling times) with the force and the
-QP update, with the KD-tree that hands each robot only the robots within reach, and without it
-(every robot sees every robot of higher or equal priority). Printed: the median cycle time
-divided by N, in ms per robot, and the ratio to N = 2.
+QP update, with the spatial filter that hands each robot only the robots within reach
+(``qpcoord.run.neighbours``: bounding circles of the chords, for the default predicted
+repulsion), and without it (every robot sees every robot of higher or equal priority).
+Printed: the median cycle time divided by N, in ms per robot, and the ratio to N = 2.
 
 Run: ``python benchmarks/scaling.py`` (``--max-robots 16`` for a quick look).
 """

@@ -138,7 +138,7 @@ class ArmPart:
         gaps = (
             min_clearance(self.arm, self.goal_q, robots, base=True) if near.robots else np.zeros(0)
         )
-        ranges = robot_ranges(near, gaps)
+        ranges = robot_ranges(near.robots, near.d_r_m, gaps)
         return with_robots(near.world_3d, centres, radii, heights, ranges, self.static_ranges_m)
 
     def update(self, chord: Chord, near: Surroundings, iterations: int) -> UpdateReport:

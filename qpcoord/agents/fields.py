@@ -12,7 +12,11 @@ the goal's clearance and the route's -- a gap between a parked robot and a wall 
 ``2 d_r`` plus the robot's diameter would otherwise push the way poses back out of it.
 
 Moving robots are repelled from where they are (``repulsion: current``, the paper's choice), or
-from their chords' way poses matched by how far ahead of the robot they lie (``predicted``).
+from where they will be (``predicted``): each of my way poses from the point of the other's chord
+it reaches when I reach that way pose, both chords travelled at top speed. Matching by time, not
+by index, matters where chords differ in length: a robot near its goal has its way poses a few
+centimetres apart, reached within a second, and matched by index they would be repelled from the
+whole of a long chord -- from where the other robot will be in ten seconds.
 """
 
 from __future__ import annotations
@@ -28,28 +32,64 @@ from qpcoord.world.obstacles import ObstacleField
 from qpcoord.world.obstacles3d import ObstacleField3D
 
 
-def predicted_centres(me: Chord, other: Neighbour) -> Array:
-    """The other robot's way poses matched to my interior way poses by steps ahead: (M, 2)."""
-    ahead = np.arange(1, me.poses.shape[0] - 1) - me.pursued
-    idx = np.clip(other.pursued + ahead, 0, other.chord.shape[0] - 1)
-    return np.asarray(other.chord[idx])
+def arc_lengths_ahead(chords: Array, pursued: Array) -> Array:
+    """Arc length along each chord of ``chords`` (K, P, 2) from the way pose before the one it
+    pursues (``pursued``, (K,)), for every way pose; zero for that one and those before it."""
+    legs = np.linalg.norm(np.diff(chords, axis=1), axis=2)
+    s = np.concatenate([np.zeros((chords.shape[0], 1)), np.cumsum(legs, axis=1)], axis=1)
+    return np.maximum(s - s[np.arange(chords.shape[0]), pursued - 1][:, None], 0.0)
 
 
-def all_predicted_centres(me: Chord, others: Sequence[Neighbour]) -> Array:
-    """:func:`predicted_centres` of every robot in ``others``, stacked: (M, K, 2)."""
-    if len({o.chord.shape[0] for o in others}) != 1:
-        return np.stack([predicted_centres(me, o) for o in others], axis=1)
-    chords = np.stack([o.chord for o in others])
-    ahead = np.arange(1, me.poses.shape[0] - 1) - me.pursued
+def points_at_arc_lengths(chords: Array, pursued: Array, s_m: Array) -> Array:
+    """The point of chord ``k`` at arc length ``s_m[:, k]`` (M, K) from the way pose before the
+    one it pursues, its last way pose beyond its end: (M, K, 2)."""
+    along = arc_lengths_ahead(chords, pursued)  # (K, P), nondecreasing
+    # The first way pose beyond: all before the pursued one are at 0 <= s, so it comes after.
+    hi = np.sum(along[None] <= s_m[..., None], axis=2)
+    beyond = hi == along.shape[1]
+    hi = np.minimum(hi, along.shape[1] - 1)
+    lo = hi - 1
+    k = np.arange(chords.shape[0])[None]
+    s_lo, s_hi = along[k, lo], along[k, hi]
+    t = (s_m - s_lo) / np.where(beyond, 1.0, s_hi - s_lo)
+    inside = chords[k, lo] + t[..., None] * (chords[k, hi] - chords[k, lo])
+    return np.asarray(np.where(beyond[..., None], chords[k, -1], inside))
+
+
+def all_predicted_centres(me: Chord, speed_mps: float, others: Sequence[Neighbour]) -> Array:
+    """Where each other robot will be when I reach each of my interior way poses: (M, K, 2).
+
+    All chords are taken as travelled at top speed from the way pose before the pursued one: my
+    way pose at arc length ``s`` is reached at ``s / v``, when robot ``k`` is at arc length
+    ``s v_k / v`` along its chord (at its goal, if that is beyond it).
+    """
+    longest = max(o.chord.shape[0] for o in others)
+    # Chords of fewer way poses are padded with their goal: legs of length zero at the end.
+    chords = np.stack([np.vstack([o.chord, np.repeat(o.chord[-1:], longest - o.chord.shape[0],
+                                                     axis=0)]) for o in others])  # fmt: skip
     pursued = np.array([o.pursued for o in others])
-    idx = np.clip(pursued[None, :] + ahead[:, None], 0, chords.shape[1] - 1)
-    return np.asarray(chords[np.arange(len(others))[None, :], idx])
+    speeds = np.array([o.speed_mps for o in others])
+    mine = arc_lengths_ahead(me.poses[None], np.array([me.pursued]))[0, 1:-1]
+    return points_at_arc_lengths(chords, pursued, mine[:, None] * (speeds / speed_mps)[None])
 
 
-def robot_ranges(near: Surroundings, gaps_m: Array) -> Array:
-    """Ranges toward the robots of ``near``: ``d_r``, or the goal's gap ``gaps_m`` if parked."""
-    parked = np.array([n.parked for n in near.robots], bool)
-    return np.where(parked, np.clip(gaps_m, 0.0, near.d_r_m), near.d_r_m)
+def predicted_centres(me: Chord, speed_mps: float, other: Neighbour) -> Array:
+    """:func:`all_predicted_centres` of one robot: (M, 2)."""
+    return all_predicted_centres(me, speed_mps, [other])[:, 0]
+
+
+def robot_ranges(robots: Sequence[Neighbour], d_r_m: float, gaps_m: Array) -> Array:
+    """Ranges toward ``robots``: ``d_r``, or the goal's gap ``gaps_m`` if parked."""
+    parked = np.array([n.parked for n in robots], bool)
+    return np.where(parked, np.clip(gaps_m, 0.0, d_r_m), d_r_m)
+
+
+def within_reach(points: Array, radius_m: float, centres: Array, radii_m: Array,
+                 reach_m: float) -> Array:  # fmt: skip
+    """Which robots (K,) have a matched centre ``centres`` (M, K, 2) whose clearance from its
+    way pose ``points`` (M, 2) is below ``reach_m``."""
+    d = np.linalg.norm(centres - points[:, None], axis=2) - radius_m - radii_m[None]
+    return np.asarray(d.min(axis=0) < reach_m)
 
 
 def route_gaps(route: Array, centres: Array, radius_m: float, radii_m: Array) -> Array:
@@ -62,15 +102,24 @@ def route_gaps(route: Array, centres: Array, radius_m: float, radii_m: Array) ->
     return np.asarray(d - radius_m - radii_m)
 
 
-def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
+def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float, speed_mps: float,
                  static_ranges_m: Array, route: Array | None = None) -> ObstacleField:  # fmt: skip
     """The field of a planar chord: robots (present or predicted), static discs, polygons and
     walls, with the ranges of the module docstring."""
-    world = near.world
-    present = np.array([n.position for n in near.robots], float).reshape(-1, 2)
-    radii = np.array([n.radius_m for n in near.robots], float)
-    if near.repulsion == "predicted" and near.robots:
-        moving = all_predicted_centres(chord, near.robots)
+    world, robots = near.world, near.robots
+    moving = None
+    if near.repulsion == "predicted" and robots:
+        # A robot whose matched centres all stay beyond the range, however far this sampling
+        # time's updates move the way poses, exerts no force on them: it is left out (so the
+        # field is the same whichever superset of robots the spatial index hands over).
+        radii = np.array([n.radius_m for n in robots], float)
+        moving = all_predicted_centres(chord, speed_mps, robots)
+        keep = within_reach(chord.poses[1:-1], radius_m, moving, radii,
+                            near.d_r_m + near.travel_m)  # fmt: skip
+        robots, moving = tuple(n for n, k in zip(robots, keep, strict=True) if k), moving[:, keep]
+    present = np.array([n.position for n in robots], float).reshape(-1, 2)
+    radii = np.array([n.radius_m for n in robots], float)
+    if moving is not None and robots:
         fixed = np.broadcast_to(
             world.circle_centres, (moving.shape[0], *world.circle_centres.shape)
         )
@@ -78,14 +127,14 @@ def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
     else:
         centres = np.concatenate([present, world.circle_centres])
     gaps = np.linalg.norm(present - goal, axis=1) - radius_m - radii
-    if route is not None and near.robots:
+    if route is not None and robots:
         gaps = np.minimum(gaps, route_gaps(route, present, radius_m, radii))
     return ObstacleField(
         disc_centres=centres,
         disc_radii_m=np.concatenate([radii, world.circle_radii_m]),
         polygons=world.polygons,
         bounds=world.bounds,
-        ranges_m=np.concatenate([robot_ranges(near, gaps), static_ranges_m]),
+        ranges_m=np.concatenate([robot_ranges(robots, near.d_r_m, gaps), static_ranges_m]),
     )
 
 

@@ -139,7 +139,7 @@ class PlanarAgent(ABC):
 
     def update(self, near: Surroundings, iterations: int) -> UpdateReport:
         field = planar_field(near, self.chord, self.goal, self.model.radius_m,
-                             self.static_ranges_m, self.route)  # fmt: skip
+                             self.model.v_max_mps, self.static_ranges_m, self.route)  # fmt: skip
         return self.updater.update(self.chord, field, self.params, iterations)
 
     def _planning_robot(self, path: Array) -> PlanningRobot:

@@ -46,6 +46,7 @@ class Neighbour:
         chord: (M+2, 2) its chord's base positions: after its update for a higher-priority
             robot, before it for a peer (so peers are treated alike whatever their order).
         pursued: the index of the way pose it pursues on ``chord``.
+        speed_mps: its top speed, at which its chord is taken to be travelled.
     """
 
     position: Array
@@ -54,6 +55,7 @@ class Neighbour:
     parked: bool
     chord: Array
     pursued: int
+    speed_mps: float
 
 
 @dataclass(frozen=True)
@@ -66,6 +68,8 @@ class Surroundings:
     world_3d: ObstacleField3D
     repulsion: str
     d_r_m: float
+    #: How far a way pose can move in this sampling time's updates.
+    travel_m: float
 
 
 @dataclass(frozen=True)

@@ -1,12 +1,20 @@
-"""Who a robot's chord update must see: the priority rule, and a KD-tree for reach.
+"""Who a robot's chord update must see: the priority rule, and a spatial filter for reach.
 
 A robot avoids every robot of higher priority and every robot of its own (the highest level
 ignores the others), as they stood at the start of the sampling time (:class:`Snapshot`), so
-robots of equal priority are treated alike whatever their order in the file. Only robots
-within reach enter the update (:func:`robots_in_reach`): the KD-tree returns the robots that
-some way pose of the chord has within ``d_r + r_i + r_max`` plus how far the way poses can move
-in this sampling time's updates; any other robot exerts no force on the chord, so the result is
-the one with every robot, at a cost per robot that does not grow with their number.
+robots of equal priority are treated alike whatever their order in the file. Only robots that
+can be within reach enter the update; any other robot exerts no force on the chord, so the
+result is the one with every robot:
+
+* ``repulsion: current``: a KD-tree of the present poses returns the robots that some way pose
+  of the chord has within ``d_r + r_i + r_max`` plus how far the way poses can move in this
+  sampling time's updates (:func:`robots_in_reach`), at a cost per robot that does not grow with
+  their number;
+* ``predicted``: a robot is repelled from points of the other's chord, after the other's update
+  if it ranks higher. Each chord (with the robot's present position) has a bounding circle,
+  renewed once the robot has updated; a robot enters when the two circles come within the range
+  plus the travel (:func:`circles_in_reach`, one vector operation over the robots), and the field
+  keeps the ones whose matched centres do (:func:`~qpcoord.agents.fields.planar_field`).
 """
 
 from __future__ import annotations
@@ -29,14 +37,28 @@ def robots_in_reach(
 ) -> set[int]:
     """The robots owning a point of ``tree`` within ``reach_m`` of some way pose.
 
-    ``tree`` holds the points other robots repel from (present poses, or all their way poses for
-    ``repulsion: predicted``) and ``owner`` the robot of each point.
+    ``tree`` holds the points other robots repel from (their present poses) and ``owner`` the
+    robot of each point.
     """
     hits = tree.query_ball_point(way_poses, reach_m, return_sorted=False)
     found = [np.asarray(near, dtype=np.intp) for near in hits if near]
     if not found:
         return set()
     return set(np.unique(owner[np.concatenate(found)]).tolist())
+
+
+def bounding_circle(points: Array) -> tuple[Array, float]:
+    """A circle (centre, radius) holding ``points`` (P, 2): the centre of their bounding box."""
+    centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+    return centre, float(np.linalg.norm(points - centre, axis=1).max())
+
+
+def circles_in_reach(centre: Array, radius_m: float, centres: Array, radii_m: Array,
+                     reach_m: Array) -> NDArray[np.intp]:  # fmt: skip
+    """The circles (K, 2), (K,) that come within ``reach_m`` (K,) of the circle ``centre``,
+    ``radius_m``."""
+    gap = np.linalg.norm(centres - centre, axis=1) - radii_m - radius_m
+    return np.flatnonzero(gap < reach_m)
 
 
 @dataclass(frozen=True)
@@ -74,25 +96,48 @@ class NeighbourIndex:
     def __post_init__(self) -> None:
         self._radii = np.array([a.model.radius_m for a in self.agents])
         self._heights = np.array([a.model.height_m for a in self.agents])
+        self._speeds = np.array([a.model.v_max_mps for a in self.agents])
         self._priorities = np.array([a.priority for a in self.agents])
+        #: Robots handed their surroundings whose update may since have moved their chords.
+        self._handed: list[int] = []
+        snap = self.snapshot
         if self.repulsion == "predicted":
-            points = np.concatenate([a.base_chord for a in self.agents])
-            owner = np.repeat(
-                np.arange(len(self.agents)), [a.base_chord.shape[0] for a in self.agents]
-            )
+            # A peer repels from its chord as the snapshot holds it, a robot of higher priority
+            # from its chord after its update: a circle for each, around it and the position.
+            circles = [bounding_circle(np.vstack([c, p])) for c, p in
+                       zip(snap.chords, snap.positions, strict=True)]  # fmt: skip
+            self._snap_centres = np.array([c for c, _ in circles]).reshape(-1, 2)
+            self._snap_radii = np.array([r for _, r in circles])
+            self._centres, self._circle_radii = self._snap_centres.copy(), self._snap_radii.copy()
+            for j in range(len(self.agents)):
+                self._renew_circle(j)
         else:
-            points, owner = self.snapshot.positions, np.arange(len(self.agents))
-        self._tree, self._owner = cKDTree(points), owner
+            self._tree, self._owner = cKDTree(snap.positions), np.arange(len(self.agents))
+
+    def _renew_circle(self, j: int) -> None:
+        points = np.vstack([self.agents[j].base_chord, self.snapshot.positions[j]])
+        self._centres[j], self._circle_radii[j] = bounding_circle(points)
 
     def _near(self, i: int) -> Iterable[int]:
         if not self.spatial_index:
             return range(len(self.agents))
         points, radius = self.agents[i].reach_points()
-        reach = self.d_r_m + radius + float(self._radii.max()) + self.travel_m
-        return robots_in_reach(points, reach, self._tree, self._owner)
+        if self.repulsion != "predicted":
+            reach = self.d_r_m + radius + float(self._radii.max()) + self.travel_m
+            return robots_in_reach(points, reach, self._tree, self._owner)
+        for j in self._handed:
+            self._renew_circle(j)
+        self._handed.clear()
+        higher = self._priorities < self._priorities[i]
+        centres = np.where(higher[:, None], self._centres, self._snap_centres)
+        radii = np.where(higher, self._circle_radii, self._snap_radii)
+        centre, spread = bounding_circle(points)
+        reaches = self.d_r_m + self.travel_m + radius + self._radii
+        return circles_in_reach(centre, spread, centres, radii, reaches).tolist()
 
     def around(self, i: int) -> Surroundings:
-        """What robot ``i`` must avoid now (robots of higher levels already updated)."""
+        """What robot ``i`` must avoid now (robots of higher levels already updated: every
+        robot is handed its surroundings after the ones handed out before it have updated)."""
         mine = self._priorities[i]
         others = sorted(j for j in self._near(i) if j != i and self._priorities[j] <= mine)
         snap = self.snapshot
@@ -103,5 +148,11 @@ class NeighbourIndex:
             pursued = self.agents[j].chord.pursued if higher else snap.pursued[j]
             radius, height = float(self._radii[j]), float(self._heights[j])
             parked = bool(snap.parked[j])
-            robots.append(Neighbour(snap.positions[j], radius, height, parked, chord, pursued))
-        return Surroundings(tuple(robots), self.world, self.world_3d, self.repulsion, self.d_r_m)
+            speed = float(self._speeds[j])
+            robots.append(
+                Neighbour(snap.positions[j], radius, height, parked, chord, pursued, speed)
+            )
+        self._handed.append(i)
+        return Surroundings(
+            tuple(robots), self.world, self.world_3d, self.repulsion, self.d_r_m, self.travel_m
+        )

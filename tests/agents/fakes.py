@@ -18,11 +18,13 @@ def neighbour(
 ) -> Neighbour:
     """A robot standing at ``(x, y)`` whose chord is that point."""
     chord = np.tile([x, y], (22, 1))
-    return Neighbour(np.array([x, y]), radius, height, parked, chord, 1)
+    return Neighbour(np.array([x, y]), radius, height, parked, chord, 1, 0.6)
 
 
-def surroundings(*robots: Neighbour, repulsion: str = "current", d_r: float = 0.8) -> Surroundings:
-    return Surroundings(tuple(robots), WORLD, WORLD.field_3d(), repulsion, d_r)
+def surroundings(
+    *robots: Neighbour, repulsion: str = "current", d_r: float = 0.8, travel: float = 1.0
+) -> Surroundings:
+    return Surroundings(tuple(robots), WORLD, WORLD.field_3d(), repulsion, d_r, travel)
 
 
 def one_robot(model: str, start: list[float], goal: list[float], **method: object) -> Scenario:

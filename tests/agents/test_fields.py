@@ -14,21 +14,48 @@ def test_a_parked_robot_repels_only_within_the_gap_its_goal_leaves() -> None:
     chord = Chord.straight(np.zeros(2), np.array([3.0, 0.0]), 10, Modification.FIRST)
     goal = np.array([3.0, 0.0])
     near = surroundings(neighbour(3.0, 0.9, parked=True), neighbour(1.0, 1.0))
-    field = planar_field(near, chord, goal, 0.3, np.full(4, 0.8))
+    field = planar_field(near, chord, goal, 0.3, 1.0, np.full(4, 0.8))
     gap = 0.9 - 0.3 - 0.3
     np.testing.assert_allclose(field.ranges(0.8)[:2], [gap, 0.8])
 
 
-def test_predicted_repulsion_matches_way_poses_by_steps_ahead() -> None:
+def test_predicted_repulsion_matches_way_poses_by_time_at_top_speed() -> None:
+    """My way poses 1 m apart at 1 m/s are reached at 1, 2, 3, 4 s; the other robot, at
+    0.5 m/s along a chord of 0.25 m steps from the way pose before the one it pursues (y = 1),
+    is then at y = 1.5, 2, 2.5 and at its goal, y = 2.75 (where it stays)."""
     me = Chord.straight(np.zeros(2), np.array([5.0, 0.0]), 4, Modification.FIRST)
-    me.pursued = 2
-    other_chord = np.arange(12, dtype=float)[:, None] * np.array([[0.0, 1.0]])
-    other = Neighbour(other_chord[0], 0.3, 1.0, False, other_chord, 3)
-    centres = predicted_centres(me, other)
-    # my interior way poses 1..4 are -1, 0, 1, 2 steps ahead; the other pursues index 3
-    np.testing.assert_array_equal(centres[:, 1], [2.0, 3.0, 4.0, 5.0])
-    field = planar_field(surroundings(other, repulsion="predicted"), me, me.goal, 0.3, np.zeros(4))
+    other_chord = 0.25 * np.arange(12, dtype=float)[:, None] * np.array([[0.0, 1.0]])
+    other = Neighbour(other_chord[0], 0.3, 1.0, False, other_chord, 5, 0.5)
+    expected = np.array([[0.0, 1.5], [0.0, 2.0], [0.0, 2.5], [0.0, 2.75]])
+    np.testing.assert_allclose(predicted_centres(me, 1.0, other), expected)
+    field = planar_field(
+        surroundings(other, repulsion="predicted"), me, me.goal, 0.3, 1.0, np.zeros(4)
+    )
     assert field.disc_centres.shape == (4, 1, 2)
+
+
+def test_a_robot_whose_matched_centres_stay_out_of_reach_is_left_out() -> None:
+    """Out of reach: clearance of every matched centre at least ``d_r`` plus the travel."""
+    me = Chord.straight(np.zeros(2), np.array([5.0, 0.0]), 4, Modification.FIRST)
+    near, far = neighbour(2.0, 0.6 + 0.8 + 0.49), neighbour(2.0, 0.6 + 0.8 + 0.51)
+    field = planar_field(
+        surroundings(near, far, repulsion="predicted", travel=0.5), me, me.goal, 0.3, 1.0,
+        np.zeros(4),
+    )  # fmt: skip
+    assert field.disc_centres.shape == (4, 1, 2)
+    np.testing.assert_array_equal(field.disc_centres[:, 0], np.tile([2.0, 1.89], (4, 1)))
+
+
+def test_a_robot_near_its_goal_sees_where_the_others_are_soon_not_where_they_go() -> None:
+    """My chord is 0.4 m long; another robot at my speed heads for my goal, 4 m away. Matched by
+    index (my way pose k with its way pose k), my way poses would be repelled from my goal
+    itself. Matched by time, from within 0.4 m of where it is now."""
+    me = Chord.straight(np.zeros(2), np.array([0.4, 0.0]), 20, Modification.FIRST)
+    other_chord = np.array([[3.0, -3.0]] + [[0.4, 0.0]] * 21)
+    other = Neighbour(other_chord[0], 0.3, 1.0, False, other_chord, 1, 1.0)
+    centres = predicted_centres(me, 1.0, other)
+    assert np.linalg.norm(centres - other_chord[0], axis=1).max() <= 0.4 + 1e-12
+    assert np.linalg.norm(centres - me.goal, axis=1).min() > 3.0
 
 
 def test_after_a_reroute_a_parked_robot_repels_only_within_the_gap_the_route_leaves() -> None:
@@ -38,8 +65,8 @@ def test_after_a_reroute_a_parked_robot_repels_only_within_the_gap_the_route_lea
     goal = np.array([3.0, 0.0])
     near = surroundings(neighbour(1.5, 1.1, parked=True), neighbour(1.5, -1.1))
     route = np.array([[0.0, 0.0], [1.5, 0.0], [3.0, 0.0]])
-    with_route = planar_field(near, chord, goal, 0.3, np.full(4, 0.8), route)
-    without = planar_field(near, chord, goal, 0.3, np.full(4, 0.8))
+    with_route = planar_field(near, chord, goal, 0.3, 1.0, np.full(4, 0.8), route)
+    without = planar_field(near, chord, goal, 0.3, 1.0, np.full(4, 0.8))
     np.testing.assert_allclose(with_route.ranges(0.8)[:2], [1.1 - 0.6, 0.8])
     np.testing.assert_allclose(without.ranges(0.8)[:2], [0.8, 0.8])  # goal's gap beyond d_r
 
@@ -48,9 +75,7 @@ def test_all_predicted_centres_stack_the_ones_of_each_robot() -> None:
     me = Chord.straight(np.zeros(2), np.array([5.0, 0.0]), 6, Modification.FIRST)
     me.pursued = 3
     rng = np.random.default_rng(0)
-    same = [Neighbour(c[0], 0.3, 1.0, False, c, k) for k, c in
-            enumerate(rng.normal(size=(4, 8, 2)))]  # fmt: skip
-    mixed = [*same, Neighbour(np.zeros(2), 0.3, 1.0, False, rng.normal(size=(5, 2)), 4)]
-    for others in (same, mixed):
-        expected = np.stack([predicted_centres(me, o) for o in others], axis=1)
-        np.testing.assert_array_equal(all_predicted_centres(me, others), expected)
+    others = [Neighbour(c[0], 0.3, 1.0, False, c, k + 1, 0.5 + k) for k, c in
+              enumerate([rng.normal(size=(8, 2)), rng.normal(size=(5, 2))])]  # fmt: skip
+    expected = np.stack([predicted_centres(me, 0.8, o) for o in others], axis=1)
+    np.testing.assert_array_equal(all_predicted_centres(me, 0.8, others), expected)
