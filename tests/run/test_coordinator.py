@@ -141,11 +141,14 @@ def test_robots_out_of_reach_are_left_out() -> None:
     assert found == {0, 3}
 
 
-@pytest.mark.parametrize("repulsion", ["current", "predicted"])
-def test_the_spatial_index_changes_nothing_but_the_cost(repulsion: str) -> None:
+@pytest.mark.parametrize(
+    ("repulsion", "model"), [("current", "xavier"), ("predicted", "xavier"), ("predicted", None)]
+)
+def test_the_spatial_index_changes_nothing_but_the_cost(repulsion: str, model: str | None) -> None:
+    """Xavier robots, and mixed catalog robots (other radii and top speeds, unicycle bases)."""
     from qpcoord.scenario.generate import scenario as generated
 
-    s = generated("random", 12, 2, model="xavier")
+    s = generated("random", 12, 2, model=model)
     s = s.model_copy(
         update={
             "time": s.time.model_copy(update={"limit": 8.0}),
