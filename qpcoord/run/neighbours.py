@@ -53,6 +53,12 @@ def bounding_circle(points: Array) -> tuple[Array, float]:
     return centre, float(np.linalg.norm(points - centre, axis=1).max())
 
 
+def bounding_circles(chords: Sequence[Array], positions: Array) -> tuple[Array, Array]:
+    """:func:`bounding_circle` of each chord with its robot's position: centres (N, 2), radii."""
+    circles = [bounding_circle(np.vstack([c, p])) for c, p in zip(chords, positions, strict=True)]
+    return np.array([c for c, _ in circles]).reshape(-1, 2), np.array([r for _, r in circles])
+
+
 def circles_in_reach(centre: Array, radius_m: float, centres: Array, radii_m: Array,
                      reach_m: Array) -> NDArray[np.intp]:  # fmt: skip
     """The circles (K, 2), (K,) that come within ``reach_m`` (K,) of the circle ``centre``,
@@ -104,13 +110,9 @@ class NeighbourIndex:
         if self.repulsion == "predicted":
             # A peer repels from its chord as the snapshot holds it, a robot of higher priority
             # from its chord after its update: a circle for each, around it and the position.
-            circles = [bounding_circle(np.vstack([c, p])) for c, p in
-                       zip(snap.chords, snap.positions, strict=True)]  # fmt: skip
-            self._snap_centres = np.array([c for c, _ in circles]).reshape(-1, 2)
-            self._snap_radii = np.array([r for _, r in circles])
-            self._centres, self._circle_radii = self._snap_centres.copy(), self._snap_radii.copy()
-            for j in range(len(self.agents)):
-                self._renew_circle(j)
+            self._snap_centres, self._snap_radii = bounding_circles(snap.chords, snap.positions)
+            chords = [a.base_chord for a in self.agents]
+            self._centres, self._circle_radii = bounding_circles(chords, snap.positions)
         else:
             self._tree, self._owner = cKDTree(snap.positions), np.arange(len(self.agents))
 
@@ -152,7 +154,8 @@ class NeighbourIndex:
             robots.append(
                 Neighbour(snap.positions[j], radius, height, parked, chord, pursued, speed)
             )
-        self._handed.append(i)
+        if self.repulsion == "predicted":
+            self._handed.append(i)
         return Surroundings(
             tuple(robots), self.world, self.world_3d, self.repulsion, self.d_r_m, self.travel_m
         )
