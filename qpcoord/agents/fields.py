@@ -40,9 +40,13 @@ def arc_lengths_ahead(chords: Array, pursued: Array) -> Array:
     return np.maximum(s - s[np.arange(chords.shape[0]), pursued - 1][:, None], 0.0)
 
 
-def points_at_arc_lengths(chords: Array, pursued: Array, s_m: Array) -> Array:
+def points_ahead_on_chords(chords: Array, pursued: Array, s_m: Array) -> Array:
     """The point of chord ``k`` at arc length ``s_m[:, k]`` (M, K) from the way pose before the
-    one it pursues, its last way pose beyond its end: (M, K, 2)."""
+    one it pursues, its last way pose beyond its end: (M, K, 2).
+
+    :func:`qpcoord.geometry.points_at_arc_lengths` does this for one polyline; an update takes
+    every robot it is handed at once, and a loop over them costs more than the arithmetic.
+    """
     along = arc_lengths_ahead(chords, pursued)  # (K, P), nondecreasing
     # The first way pose beyond: all before the pursued one are at 0 <= s, so it comes after.
     hi = np.sum(along[None] <= s_m[..., None], axis=2)
@@ -70,12 +74,7 @@ def all_predicted_centres(me: Chord, speed_mps: float, others: Sequence[Neighbou
     pursued = np.array([o.pursued for o in others])
     speeds = np.array([o.speed_mps for o in others])
     mine = arc_lengths_ahead(me.poses[None], np.array([me.pursued]))[0, 1:-1]
-    return points_at_arc_lengths(chords, pursued, mine[:, None] * (speeds / speed_mps)[None])
-
-
-def predicted_centres(me: Chord, speed_mps: float, other: Neighbour) -> Array:
-    """:func:`all_predicted_centres` of one robot: (M, 2)."""
-    return all_predicted_centres(me, speed_mps, [other])[:, 0]
+    return points_ahead_on_chords(chords, pursued, mine[:, None] * (speeds / speed_mps)[None])
 
 
 def robot_ranges(robots: Sequence[Neighbour], d_r_m: float, gaps_m: Array) -> Array:

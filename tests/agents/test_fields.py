@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from qpcoord.agents.fields import all_predicted_centres, planar_field, predicted_centres
+from qpcoord.agents.fields import all_predicted_centres, planar_field
 from qpcoord.agents.protocol import Neighbour
 from qpcoord.chords.chord import Chord, Modification
+from qpcoord.geometry import Array
 from tests.agents.fakes import neighbour, surroundings
 
 
@@ -79,3 +80,8 @@ def test_all_predicted_centres_stack_the_ones_of_each_robot() -> None:
               enumerate([rng.normal(size=(8, 2)), rng.normal(size=(5, 2))])]  # fmt: skip
     expected = np.stack([predicted_centres(me, 0.8, o) for o in others], axis=1)
     np.testing.assert_array_equal(all_predicted_centres(me, 0.8, others), expected)
+
+
+def predicted_centres(me: Chord, speed_mps: float, other: Neighbour) -> Array:
+    """The matched centres of one robot: (M, 2)."""
+    return all_predicted_centres(me, speed_mps, [other])[:, 0]
