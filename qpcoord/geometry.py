@@ -16,9 +16,24 @@ Array = NDArray[np.float64]
 EPS_LENGTH_M = 1e-12
 
 
+def norms(v: Array, *, keepdims: bool = False) -> Array:
+    """Euclidean norms along the last axis of ``v``: what ``np.linalg.norm(v, axis=-1)``
+    computes, bit for bit (the square root of ``np.add.reduce`` of the squares), without its
+    per-call argument handling -- chord updates take norms of a few dozen vectors many times
+    per sampling time."""
+    squares = v * v
+    if keepdims:
+        return np.asarray(np.sqrt(np.add.reduce(squares, axis=-1, keepdims=True)))
+    return np.asarray(np.sqrt(np.add.reduce(squares, axis=-1)))
+
+
 def unit(v: Array, fallback: Array | None = None) -> Array:
     """Normalise the last axis of ``v``; zero-length vectors become ``fallback`` (default +y)."""
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return unit_given(v, norms(v, keepdims=True), fallback)
+
+
+def unit_given(v: Array, n: Array, fallback: Array | None = None) -> Array:
+    """:func:`unit` of ``v`` whose norms ``n`` (last axis kept) are known."""
     if fallback is None:
         fallback = np.array([0.0, 1.0])
     safe = n > EPS_LENGTH_M
@@ -117,7 +132,7 @@ def polyline_length(path: Array) -> float:
 
 def point_along(path: Array, s: float) -> Array:
     """The point at arc length ``s`` along a polyline (P, 2), clamped to its ends."""
-    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    seg = norms(np.diff(path, axis=0))
     if path.shape[0] == 1 or s <= 0.0:
         return np.array(path[0], dtype=float)
     cum = np.concatenate(([0.0], np.cumsum(seg)))
@@ -150,7 +165,7 @@ def first_point_beyond(path: Array, centre: Array, radius: float) -> Array:
 
 def points_at_arc_lengths(path: Array, s: Array) -> Array:
     """Points of a polyline (P, D) at arc lengths ``s`` from its start, clipped to its ends."""
-    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    seg = norms(np.diff(path, axis=0))
     cum = np.concatenate(([0.0], np.cumsum(seg)))
     if cum[-1] <= EPS_LENGTH_M:
         return np.repeat(path[:1], np.size(s), axis=0).astype(float)

@@ -8,6 +8,7 @@ import pytest
 from qpcoord.geometry import (
     first_point_beyond,
     min_norm_on_segment,
+    norms,
     point_along,
     polygon_distance,
     resample,
@@ -70,3 +71,12 @@ def test_arc_length_helpers() -> None:
     far = first_point_beyond(path, np.array([0.0, 0.0]), np.sqrt(2.0))
     assert np.linalg.norm(far) == pytest.approx(np.sqrt(2.0))
     np.testing.assert_allclose(far, [1.0, 1.0])
+
+
+@pytest.mark.parametrize("shape", [(7, 2), (20, 9, 2), (5, 3), (0, 2), (4, 6, 3)])
+def test_norms_are_numpys_bit_for_bit(shape: tuple[int, ...]) -> None:
+    v = RNG.normal(size=shape) * 10.0 ** RNG.integers(-8, 8, size=shape)
+    np.testing.assert_array_equal(norms(v), np.linalg.norm(v, axis=-1))
+    np.testing.assert_array_equal(
+        norms(v, keepdims=True), np.linalg.norm(v, axis=-1, keepdims=True)
+    )

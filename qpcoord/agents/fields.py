@@ -27,7 +27,7 @@ import numpy as np
 
 from qpcoord.agents.protocol import Neighbour, Surroundings
 from qpcoord.chords.chord import Chord
-from qpcoord.geometry import Array, closest_on_segments
+from qpcoord.geometry import Array, closest_on_segments, norms
 from qpcoord.world.obstacles import ObstacleField
 from qpcoord.world.obstacles3d import ObstacleField3D
 
@@ -35,7 +35,7 @@ from qpcoord.world.obstacles3d import ObstacleField3D
 def arc_lengths_ahead(chords: Array, pursued: Array) -> Array:
     """Arc length along each chord of ``chords`` (K, P, 2) from the way pose before the one it
     pursues (``pursued``, (K,)), for every way pose; zero for that one and those before it."""
-    legs = np.linalg.norm(np.diff(chords, axis=1), axis=2)
+    legs = norms(np.diff(chords, axis=1))
     s = np.concatenate([np.zeros((chords.shape[0], 1)), np.cumsum(legs, axis=1)], axis=1)
     return np.maximum(s - s[np.arange(chords.shape[0]), pursued - 1][:, None], 0.0)
 
@@ -60,6 +60,18 @@ def points_ahead_on_chords(chords: Array, pursued: Array, s_m: Array) -> Array:
     return np.asarray(np.where(beyond[..., None], chords[k, -1], inside))
 
 
+def padded_chords(chords: Sequence[Array]) -> Array:
+    """``chords`` (each (P_k, 2)) as one array (K, max P_k, 2), the shorter ones padded with
+    their last way pose (their goal): legs of length zero at the end, so the arc lengths and the
+    points along them are those of the chords."""
+    longest = max(c.shape[0] for c in chords)
+    out = np.empty((len(chords), longest, 2))
+    for k, c in enumerate(chords):
+        out[k, : c.shape[0]] = c
+        out[k, c.shape[0] :] = c[-1]
+    return out
+
+
 def all_predicted_centres(me: Chord, speed_mps: float, others: Sequence[Neighbour]) -> Array:
     """Where each other robot will be when I reach each of my interior way poses: (M, K, 2).
 
@@ -67,10 +79,7 @@ def all_predicted_centres(me: Chord, speed_mps: float, others: Sequence[Neighbou
     way pose at arc length ``s`` is reached at ``s / v``, when robot ``k`` is at arc length
     ``s v_k / v`` along its chord (at its goal, if that is beyond it).
     """
-    longest = max(o.chord.shape[0] for o in others)
-    # Chords of fewer way poses are padded with their goal: legs of length zero at the end.
-    chords = np.stack([np.vstack([o.chord, np.repeat(o.chord[-1:], longest - o.chord.shape[0],
-                                                     axis=0)]) for o in others])  # fmt: skip
+    chords = padded_chords([o.chord for o in others])
     pursued = np.array([o.pursued for o in others])
     speeds = np.array([o.speed_mps for o in others])
     mine = arc_lengths_ahead(me.poses[None], np.array([me.pursued]))[0, 1:-1]
@@ -87,7 +96,7 @@ def within_reach(points: Array, radius_m: float, centres: Array, radii_m: Array,
                  reach_m: float) -> Array:  # fmt: skip
     """Which robots (K,) have a matched centre ``centres`` (M, K, 2) whose clearance from its
     way pose ``points`` (M, 2) is below ``reach_m``."""
-    d = np.linalg.norm(centres - points[:, None], axis=2) - radius_m - radii_m[None]
+    d = norms(centres - points[:, None]) - radius_m - radii_m[None]
     return np.asarray(d.min(axis=0) < reach_m)
 
 

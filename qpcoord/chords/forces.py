@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qpcoord.chords.chord import Chord
-from qpcoord.geometry import Array
+from qpcoord.geometry import Array, norms
 from qpcoord.world.obstacles import ObstacleField
 
 
@@ -49,8 +49,8 @@ class ChordParams:
 def elastic_force(points: Array, k_c: float | Array) -> Array:
     """Eq. 2 on the interior way poses of ``points`` (N, D) -> (N-2, D)."""
     prev, here, nxt = points[:-2], points[1:-1], points[2:]
-    d_prev = np.linalg.norm(here - prev, axis=-1, keepdims=True)
-    d_next = np.linalg.norm(nxt - here, axis=-1, keepdims=True)
+    d_prev = norms(here - prev, keepdims=True)
+    d_next = norms(nxt - here, keepdims=True)
     total = d_prev + d_next
     w = np.where(total > 0.0, d_prev / np.where(total > 0.0, total, 1.0), 0.5)
     return np.asarray(k_c * (w * (nxt - prev) - (here - prev)))
@@ -74,8 +74,8 @@ def elastic_jacobian(points: Array, k_c: float) -> Array:
     """
     prev, here, nxt = points[:-2], points[1:-1], points[2:]
     va, vb = here - prev, nxt - here
-    a = np.linalg.norm(va, axis=-1, keepdims=True)
-    b = np.linalg.norm(vb, axis=-1, keepdims=True)
+    a = norms(va, keepdims=True)
+    b = norms(vb, keepdims=True)
     total = np.maximum(a + b, 1e-12)
     ua = va / np.maximum(a, 1e-12)
     ub = vb / np.maximum(b, 1e-12)

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from qpcoord.agents.protocol import Agent, Neighbour, Surroundings
-from qpcoord.geometry import Array
+from qpcoord.geometry import Array, norms
 from qpcoord.world.obstacles3d import ObstacleField3D
 from qpcoord.world.static import StaticWorld
 
@@ -50,7 +50,7 @@ def robots_in_reach(
 def bounding_circle(points: Array) -> tuple[Array, float]:
     """A circle (centre, radius) holding ``points`` (P, 2): the centre of their bounding box."""
     centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
-    return centre, float(np.linalg.norm(points - centre, axis=1).max())
+    return centre, float(norms(points - centre).max())
 
 
 def bounding_circles(chords: Sequence[Array], positions: Array) -> tuple[Array, Array]:
@@ -63,7 +63,7 @@ def circles_in_reach(centre: Array, radius_m: float, centres: Array, radii_m: Ar
                      reach_m: Array) -> NDArray[np.intp]:  # fmt: skip
     """The circles (K, 2), (K,) that come within ``reach_m`` (K,) of the circle ``centre``,
     ``radius_m``."""
-    gap = np.linalg.norm(centres - centre, axis=1) - radii_m - radius_m
+    gap = norms(centres - centre) - radii_m - radius_m
     return np.flatnonzero(gap < reach_m)
 
 

@@ -13,7 +13,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from qpcoord.geometry import Array, polygon_distance, unit
+from qpcoord.geometry import Array, norms, polygon_distance, unit, unit_given
+
+#: The walls' order in :meth:`ObstacleField.clearance`: left, bottom, right, top; the coordinate
+#: each one bounds, its sign in the clearance, and its inward normal.
+_WALL_AXES = np.array([0, 1, 0, 1])
+_WALL_SIGNS = np.array([1.0, 1.0, -1.0, -1.0])
+_WALL_NORMALS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
 
 
 @dataclass(frozen=True)
@@ -58,8 +64,9 @@ class ObstacleField:
             if centres.ndim == 2:
                 centres = np.broadcast_to(centres, (n_pts, *centres.shape))
             rel = points[:, None, :] - centres
-            ds.append(np.linalg.norm(rel, axis=-1) - radius_m - self.disc_radii_m[None])
-            ns.append(unit(rel))
+            dist = norms(rel, keepdims=True)
+            ds.append(dist[..., 0] - radius_m - self.disc_radii_m[None])
+            ns.append(unit_given(rel, dist))
         for vertices in self.polygons:
             d, closest = polygon_distance(points, vertices)
             away = unit(points - closest)
@@ -68,11 +75,12 @@ class ObstacleField:
             ds.append((d - radius_m)[:, None])
             ns.append(away[:, None, :])
         if self.bounds is not None:
+            # x - xmin, y - ymin, xmax - x, ymax - y in one go (the same values: a - b is
+            # a + (-b) exactly, and so is a product by -1).
             xmin, ymin, xmax, ymax = self.bounds
-            x, y = points[:, 0], points[:, 1]
-            ds.append(np.stack([x - xmin, y - ymin, xmax - x, ymax - y], axis=1) - radius_m)
-            walls = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
-            ns.append(np.broadcast_to(walls, (n_pts, 4, 2)))
+            offsets = np.array([-xmin, -ymin, xmax, ymax])
+            ds.append(points[:, _WALL_AXES] * _WALL_SIGNS + offsets - radius_m)
+            ns.append(np.broadcast_to(_WALL_NORMALS, (n_pts, 4, 2)))
         if not ds:
             return np.zeros((n_pts, 0)), np.zeros((n_pts, 0, 2))
         return np.concatenate(ds, axis=1), np.concatenate(ns, axis=1)

@@ -64,7 +64,7 @@ from numpy.typing import NDArray
 
 from qpcoord.chords.chord import Chord
 from qpcoord.chords.forces import ChordParams, elastic_force, elastic_jacobian
-from qpcoord.geometry import Array
+from qpcoord.geometry import Array, norms
 from qpcoord.world.obstacles import ObstacleField
 
 Coupling = Literal["chord", "pose"]
@@ -380,7 +380,7 @@ def damping_blocks(points: Array, mu: float, mu_tangent: float) -> Array:
     it like a Newton step (``mu``). With ``mu = 1/alpha`` this is ``mu I``.
     """
     tangent = points[2:] - points[:-2]
-    norm = np.linalg.norm(tangent, axis=1, keepdims=True)
+    norm = norms(tangent, keepdims=True)
     tau = np.where(norm > 1e-12, tangent / np.maximum(norm, 1e-12), 0.0)
     extra = max(mu_tangent - mu, 0.0)
     return np.asarray(mu * np.eye(2) + extra * tau[:, :, None] * tau[:, None, :])
