@@ -24,11 +24,12 @@ import numpy as np
 import osqp
 import qpsolvers
 import scipy.sparse as sp
+from numpy.typing import NDArray
 from osqp import ext_builtin as osqp_ext
 
 from qpcoord.errors import UnsupportedError
 from qpcoord.geometry import Array
-from qpcoord.updates.qp.chord_qp import ChordQp, ChordQpData, QpPattern
+from qpcoord.updates.qp.chord_qp import ChordQp, ChordQpData, QpPattern, Sparsity
 
 #: OSQP accuracy: absolute and relative tolerances, and iteration cap.
 OSQP_EPS = 1e-9
@@ -65,6 +66,26 @@ def _finite(lower: Array, upper: Array) -> tuple[Array, Array]:
     return np.maximum(lower, -OSQP_INFTY), np.minimum(upper, OSQP_INFTY)
 
 
+@dataclass(frozen=True)
+class _CscArrays:
+    """What ``osqp_ext.CSC`` reads of a scipy CSC matrix, with OSQP's 32-bit indices: the
+    matrix without building one (scipy's constructor checks cost more than OSQP's copy)."""
+
+    shape: tuple[int, int]
+    nnz: int
+    data: Array
+    indices: NDArray[np.int32]
+    indptr: NDArray[np.int32]
+
+
+def _csc(pattern: Sparsity, values: Array) -> Any:
+    """OSQP's copy of the matrix of ``pattern`` with ``values`` (in CSC order)."""
+    return osqp_ext.CSC(
+        _CscArrays(pattern.shape, int(values.size), values.astype(np.float64),
+                   pattern.indices.astype(np.int32), pattern.indptr.astype(np.int32))
+    )  # fmt: skip
+
+
 class OsqpBackend:
     """OSQP set up once per pattern and updated while the pattern holds.
 
@@ -87,12 +108,10 @@ class OsqpBackend:
         pattern = data.pattern
         lower, upper = _finite(data.lower, data.upper)
         if self._solver is None or pattern is not self._pattern:
-            P, A = qp.matrices(data)
+            P, A = _csc(pattern.P, data.P_data), _csc(pattern.A, data.A_data)
             self._solver = osqp_ext.OSQPSolver(
-                osqp_ext.CSC(P.astype(np.float64)), data.q.astype(np.float64),
-                osqp_ext.CSC(A.astype(np.float64)), lower, upper, A.shape[0], A.shape[1],
-                _osqp_settings(),
-            )  # fmt: skip
+                P, data.q.astype(np.float64), A, lower, upper, *pattern.A.shape, _osqp_settings()
+            )
             if self._pattern is not None:
                 y = pattern.carried_duals(self._y, self._pattern)
                 self._solver.warm_start(np.zeros(pattern.n), y)
