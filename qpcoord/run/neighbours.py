@@ -104,6 +104,10 @@ class NeighbourIndex:
         self._heights = np.array([a.model.height_m for a in self.agents])
         self._speeds = np.array([a.model.v_max_mps for a in self.agents])
         self._priorities = np.array([a.priority for a in self.agents])
+        self._lists = (
+            self._priorities.tolist(), self._radii.tolist(), self._heights.tolist(),
+            self._speeds.tolist(), np.asarray(self.snapshot.parked, bool).tolist(),
+        )  # fmt: skip
         #: Robots handed their surroundings whose update may since have moved their chords.
         self._handed: list[int] = []
         snap = self.snapshot
@@ -140,20 +144,20 @@ class NeighbourIndex:
     def around(self, i: int) -> Surroundings:
         """What robot ``i`` must avoid now (robots of higher levels already updated: every
         robot is handed its surroundings after the ones handed out before it have updated)."""
-        mine = self._priorities[i]
-        others = sorted(j for j in self._near(i) if j != i and self._priorities[j] <= mine)
+        # Python lists: indexing one robot's numbers costs less than a numpy scalar each.
+        priorities, radii, heights, speeds, parked = self._lists
+        mine = priorities[i]
+        others = sorted(j for j in self._near(i) if j != i and priorities[j] <= mine)
         snap = self.snapshot
         robots = []
         for j in others:
-            higher = self._priorities[j] < mine
+            higher = priorities[j] < mine
             chord = self.agents[j].base_chord if higher else snap.chords[j]
             pursued = self.agents[j].chord.pursued if higher else snap.pursued[j]
-            radius, height = float(self._radii[j]), float(self._heights[j])
-            parked = bool(snap.parked[j])
-            speed = float(self._speeds[j])
             robots.append(
-                Neighbour(snap.positions[j], radius, height, parked, chord, pursued, speed)
-            )
+                Neighbour(snap.positions[j], radii[j], heights[j], parked[j], chord, pursued,
+                          speeds[j])
+            )  # fmt: skip
         if self.repulsion == "predicted":
             self._handed.append(i)
         return Surroundings(

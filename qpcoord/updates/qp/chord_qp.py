@@ -323,8 +323,10 @@ class ChordQp:
         active = np.flatnonzero(gap > 0)
         pattern = self.pattern(K, active)
         moving = chord.movable()[1:-1]
-        rf = p.k_r * np.einsum("nk,nkd->nd", np.maximum(gap, 0.0).reshape(M, K), n)
-        rest = float(np.abs(np.where(moving[:, None], ef + rf, 0.0)).max(initial=0.0)) <= AT_REST
+        net = ef  # with no pair in range Eq. 3 is zero
+        if active.size:
+            net = ef + p.k_r * np.einsum("nk,nkd->nd", np.maximum(gap, 0.0).reshape(M, K), n)
+        rest = float(np.abs(np.where(moving[:, None], net, 0.0)).max(initial=0.0)) <= AT_REST
         if s.d_safe_m is not None:
             rest = rest and bool(np.all(d.ravel()[active] >= s.d_safe_m))
         return Linearisation(
