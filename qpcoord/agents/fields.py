@@ -115,18 +115,18 @@ def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
     """The field of a planar chord: robots (present or predicted), static discs, polygons and
     walls, with the ranges of the module docstring."""
     world, robots = near.world, near.robots
+    radii = np.array([n.radius_m for n in robots], float)
     moving = None
     if near.repulsion == "predicted" and robots:
         # A robot whose matched centres all stay beyond the range, however far this sampling
         # time's updates move the way poses, exerts no force on them: it is left out (so the
         # field is the same whichever superset of robots the spatial index hands over).
-        radii = np.array([n.radius_m for n in robots], float)
         moving = all_predicted_centres(chord, speed_mps, robots)
         keep = within_reach(chord.poses[1:-1], radius_m, moving, radii,
                             near.d_r_m + near.travel_m)  # fmt: skip
         robots, moving = tuple(n for n, k in zip(robots, keep, strict=True) if k), moving[:, keep]
+        radii = radii[keep]
     present = np.array([n.position for n in robots], float).reshape(-1, 2)
-    radii = np.array([n.radius_m for n in robots], float)
     if moving is not None and robots:
         fixed = np.broadcast_to(
             world.circle_centres, (moving.shape[0], *world.circle_centres.shape)

@@ -53,9 +53,14 @@ def bounding_circle(points: Array) -> tuple[Array, float]:
     return centre, float(norms(points - centre).max())
 
 
+def chord_circle(chord: Array, position: Array) -> tuple[Array, float]:
+    """:func:`bounding_circle` of a chord (P, 2) with its robot's position (2,)."""
+    return bounding_circle(np.vstack([chord, position]))
+
+
 def bounding_circles(chords: Sequence[Array], positions: Array) -> tuple[Array, Array]:
-    """:func:`bounding_circle` of each chord with its robot's position: centres (N, 2), radii."""
-    circles = [bounding_circle(np.vstack([c, p])) for c, p in zip(chords, positions, strict=True)]
+    """:func:`chord_circle` of each robot: centres (N, 2), radii (N,)."""
+    circles = [chord_circle(c, p) for c, p in zip(chords, positions, strict=True)]
     return np.array([c for c, _ in circles]).reshape(-1, 2), np.array([r for _, r in circles])
 
 
@@ -100,13 +105,15 @@ class NeighbourIndex:
     spatial_index: bool = True
 
     def __post_init__(self) -> None:
-        self._radii = np.array([a.model.radius_m for a in self.agents])
-        self._heights = np.array([a.model.height_m for a in self.agents])
-        self._speeds = np.array([a.model.v_max_mps for a in self.agents])
-        self._priorities = np.array([a.priority for a in self.agents])
+        # Arrays for the vector tests over all robots; Python lists for one robot's numbers
+        # (indexing a list costs less than making a numpy scalar).
+        priorities = [a.priority for a in self.agents]
+        radii = [a.model.radius_m for a in self.agents]
+        self._priorities, self._radii = np.array(priorities), np.array(radii)
         self._lists = (
-            self._priorities.tolist(), self._radii.tolist(), self._heights.tolist(),
-            self._speeds.tolist(), np.asarray(self.snapshot.parked, bool).tolist(),
+            priorities, radii, [a.model.height_m for a in self.agents],
+            [a.model.v_max_mps for a in self.agents],
+            np.asarray(self.snapshot.parked, bool).tolist(),
         )  # fmt: skip
         #: Robots handed their surroundings whose update may since have moved their chords.
         self._handed: list[int] = []
@@ -121,8 +128,9 @@ class NeighbourIndex:
             self._tree, self._owner = cKDTree(snap.positions), np.arange(len(self.agents))
 
     def _renew_circle(self, j: int) -> None:
-        points = np.vstack([self.agents[j].base_chord, self.snapshot.positions[j]])
-        self._centres[j], self._circle_radii[j] = bounding_circle(points)
+        self._centres[j], self._circle_radii[j] = chord_circle(
+            self.agents[j].base_chord, self.snapshot.positions[j]
+        )
 
     def _near(self, i: int) -> Iterable[int]:
         if not self.spatial_index:
@@ -144,7 +152,6 @@ class NeighbourIndex:
     def around(self, i: int) -> Surroundings:
         """What robot ``i`` must avoid now (robots of higher levels already updated: every
         robot is handed its surroundings after the ones handed out before it have updated)."""
-        # Python lists: indexing one robot's numbers costs less than a numpy scalar each.
         priorities, radii, heights, speeds, parked = self._lists
         mine = priorities[i]
         others = sorted(j for j in self._near(i) if j != i and priorities[j] <= mine)
