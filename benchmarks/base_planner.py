@@ -4,9 +4,13 @@ For 1, 2 and 4 bases of one priority level (Bullwinkle, Scout, PeopleBot, Scout:
 differential drives) crossing a 10 m square, horizons of 30, 50 and 60 knots (h = 0.1 s), and 0
 or 3 higher-priority robots moving across the area:
 
-* **cold**: building the solver (``nlpsol`` with ``expand=True``) plus its first solve;
+* **cold**: building the solvers (``nlpsol`` with ``expand=True``) plus the first solve;
 * **warm**: a replan 0.5 s later from the shifted previous solution, as the run does, with the
-  bases moved along their first plans; median of ``REPLANS`` consecutive replans.
+  bases moved along their first plans; median of ``REPLANS`` consecutive replans;
+
+with the planner's default solver (Fatrop, IPOPT as its fallback) and, beside it, IPOPT alone
+on the same NLP (``nlp_solver="ipopt"``, warm-started from the shifted primal-dual solution),
+and the ratio of their warm replans.
 
 Then levels of 10 and 20 Scouts swapping across a circle (the ``circle`` family, one priority
 level), planned as a run plans them (:func:`qpcoord.planning.levels.replan`: more than four bases
@@ -38,7 +42,7 @@ from qpcoord.agents.factory import make_agents
 from qpcoord.agents.protocol import Horizon
 from qpcoord.planning.levels import LevelPlanners, replan, static_planning_obstacles
 from qpcoord.planning.nlp import LevelPlanner
-from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
+from qpcoord.planning.problem import NlpSolver, Obstacles, PlannerSettings, reference_path
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.scenario.generate import scenario as generated
 from qpcoord.world.static import StaticWorld
@@ -78,10 +82,10 @@ def moving(count: int, knots: int, t0: float) -> Obstacles:
     return Obstacles(np.stack(paths), np.full(count, 0.3))
 
 
-def run(bases: int, knots: int, obstacles: int) -> tuple[float, float, int]:
+def run(bases: int, knots: int, obstacles: int, solver: NlpSolver) -> tuple[float, float, int]:
     models = tuple(CATALOG[m] for m in MODELS[:bases])
     starts, goals = level(bases)
-    settings = PlannerSettings(knots=knots, obstacle_slots=max(obstacles, 1))
+    settings = PlannerSettings(knots=knots, obstacle_slots=max(obstacles, 1), nlp_solver=solver)
     states, controls = starts.copy(), np.zeros((bases, 2))
     failures = 0
     warm: list[float] = []
@@ -116,13 +120,14 @@ def level_replans(
     bases: int, replans: int, *, max_coupled: int | None = None
 ) -> tuple[float, float, int]:
     """Median and largest wall time (ms) of replanning a level of ``bases`` Scouts, failures.
-    ``max_coupled`` at least ``bases`` plans the level as one IPOPT NLP instead of by SCP."""
+    ``max_coupled`` at least ``bases`` plans the level as one IPOPT NLP instead of by SCP (IPOPT,
+    as Fatrop fails every replan of this level, and takes longer)."""
     s = generated("circle", bases, 0, model="scout2", same_priority=True)
     world = StaticWorld.from_spec(s.world)
     agents = make_agents(s, "qp", world)
     settings = PlannerSettings(knots=s.method.plan_knots, goal_tolerance_m=s.method.goal_tolerance)
     if max_coupled is not None:
-        settings = dataclasses.replace(settings, max_coupled=max_coupled)
+        settings = dataclasses.replace(settings, max_coupled=max_coupled, nlp_solver="ipopt")
     planners = LevelPlanners(H, world.bounds, settings)
     static = static_planning_obstacles(world, settings)
     times, failures = [], 0
@@ -153,13 +158,16 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="one base, 30 knots: seconds")
     args = parser.parse_args()
     print("| bases | knots | moving obstacles | cold ms (build + solve) | warm replan ms (median) "
-          "| failures |")  # fmt: skip
-    print("|---|---|---|---|---|---|")
+          "| failures | IPOPT warm replan ms (median) | IPOPT failures "
+          "| IPOPT / Fatrop |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|")
     for bases in (1,) if args.quick else (1, 2, 4):
         for knots in (30,) if args.quick else (30, 50, 60):
             for obstacles in (0, 3):
-                cold, warm, failures = run(bases, knots, obstacles)
-                print(f"| {bases} | {knots} | {obstacles} | {cold:.0f} | {warm:.1f} | {failures} |")
+                cold, warm, failures = run(bases, knots, obstacles, "fatrop")
+                _, ipopt, ipopt_failures = run(bases, knots, obstacles, "ipopt")
+                print(f"| {bases} | {knots} | {obstacles} | {cold:.0f} | {warm:.1f} | {failures} "
+                      f"| {ipopt:.1f} | {ipopt_failures} | {ipopt / warm:.1f} |")  # fmt: skip
     print()
     print("| bases in the level | SCP replan ms (median) | SCP largest | SCP failed replans "
           "| coupled IPOPT ms (median) | IPOPT failed | IPOPT / SCP |")  # fmt: skip

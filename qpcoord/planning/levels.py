@@ -1,7 +1,7 @@
 """Receding-horizon planning of every priority level's nonholonomic bases, highest level first.
 
 At a replanning time, each level's ``casadi`` bases are planned together by one solver, built
-once per level and kept: IPOPT's NLP (:class:`~qpcoord.planning.nlp.LevelPlanner`) for at most
+once per level and kept: the level's NLP (:class:`~qpcoord.planning.nlp.LevelPlanner`) for at most
 ``max_coupled`` bases, sequential convex programming (:class:`~qpcoord.planning.scp.LevelSCP`)
 for more. Their references are their chords' remaining paths timed at a nominal speed; their
 obstacles are the static ones and the time-indexed futures of every robot of a higher level
@@ -90,7 +90,7 @@ class LevelPlanners:
     def get(
         self, level: int, robots: tuple[int, ...], models: tuple[RobotModel, ...]
     ) -> LevelPlanner | LevelSCP:
-        """The planner of the bases ``robots`` (their indices) of ``level``: IPOPT's NLP for at
+        """The planner of the bases ``robots`` (their indices) of ``level``: the level's NLP for at
         most ``max_coupled`` of them, sequential convex programming for more."""
         key = (level, robots)
         if key not in self.planners:
@@ -114,7 +114,7 @@ def replan(
 ) -> int:
     """New plans for every level's planned bases, in priority order; returns the failures.
 
-    A level of at most ``max_coupled`` bases is one IPOPT NLP; a larger one is planned together
+    A level of at most ``max_coupled`` bases is one NLP (Fatrop); a larger one is planned together
     by sequential convex programming (:mod:`qpcoord.planning.scp`), so that a level of many
     bases still gets plans, in time.
     """

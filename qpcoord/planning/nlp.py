@@ -28,6 +28,21 @@ For every robot ``i`` and knot ``k``:
   chord traversed at a nominal speed (its reference path) and the heading term is on when the
   goal is within the horizon.
 
+The NLP is written in stages, as an optimal control problem: stage ``k`` holds every base's
+state :math:`(x, y, \theta)_k` with its previous control :math:`(v, \omega)_{k-1}` (so that the
+acceleration bounds and their cost are functions of one stage) and, for :math:`k < N`, its
+controls :math:`(v, \omega)_k`; every constraint row is a function of one stage, or the dynamics
+linking stage ``k`` to ``k + 1``. Fatrop (through CasADi) exploits that structure: each interior-
+point iteration factorises the KKT system by a Riccati recursion over the stages instead of a
+general sparse factorisation, about three times faster than IPOPT with MUMPS on the same NLP
+(``benchmarks/base_planner.py``). A replan starts Fatrop from the previous plan shifted by the
+time elapsed, with a small barrier parameter (Fatrop takes no initial multipliers); a solve
+that does not converge is retried by Fatrop from the references (a cold start), then by IPOPT,
+whose restoration phase recovers from starts that Fatrop cannot. With ``nlp_solver: ipopt``
+IPOPT alone solves the same NLP, a replan starting from the previous primal-dual solution
+shifted (every constraint row's multiplier moves to the row of the same constraint that many
+knots later).
+
 Only obstacles within reach of the horizon take slots
 (:meth:`~qpcoord.planning.problem.Obstacles.reachable`: what the robots' top speeds can bring
 them to); a planner with too few slots for them is rebuilt with twice as many, up to
@@ -35,13 +50,10 @@ them to); a planner with too few slots for them is rebuilt with twice as many, u
 counted in ``planner_obstacles_dropped``.
 
 Each solver is built once per shape (models of the level, ``N``, obstacle slots), with
-``expand=True`` and parameters for everything that changes; a replan starts from the previous
-primal-dual solution shifted by the time elapsed (every constraint row's multiplier moves to
-the row of the same constraint that many knots later), with a small initial barrier, and is
-retried from a cold start if it does not converge in ``WARM_MAX_ITER`` iterations. IPOPT is
-bounded by iterations only (``max_iter`` cold, ``WARM_MAX_ITER`` warm), never by CPU or wall
-time, so the plan does not depend on the machine's speed or load. IPOPT failure never raises:
-the caller keeps its last plan (or stops the robot) and counts the failure.
+``expand=True`` and parameters for everything that changes. Both solvers are bounded by
+iterations only (``max_iter`` cold, ``WARM_MAX_ITER`` warm), never by CPU or wall time, so the
+plan does not depend on the machine's speed or load. A failed solve never raises: the caller
+keeps its last plan (or stops the robot) and counts the failure.
 """
 
 from __future__ import annotations
@@ -61,12 +73,43 @@ from qpcoord.robots.model import Drive, RobotModel
 
 #: Iterations a warm-started replan gets before it is retried from a cold start.
 WARM_MAX_ITER = 30
+#: Barrier parameter a warm start begins with (Fatrop's default, for a cold start, is 0.1): the
+#: shifted plan is near the optimum, and a large barrier first pushes it away from its active
+#: constraints. Fatrop does not take initial multipliers, so a much smaller one does not help.
+WARM_MU = 1e-2
+#: A stage's state per base: position, heading and the previous control (v, omega).
+STATE = 5
+#: A stage's controls per base.
+CONTROLS = 2
+
+
+def fatrop_options(
+    settings: PlannerSettings, equality: list[bool], *, warm: bool
+) -> dict[str, Any]:
+    """Fatrop's options: the stage structure detected from the NLP's sparsity, ``equality``
+    marking the rows that are equalities; bounded by iterations only, never by CPU or wall
+    time. A warm start begins with a small barrier parameter."""
+    inner: dict[str, Any] = {
+        "print_level": 0,
+        "max_iter": settings.max_iter,
+        "tol": 1e-6,
+        "tol_acceptable": 1e-4,
+    }
+    if warm:
+        inner |= {"mu_init": WARM_MU, "max_iter": WARM_MAX_ITER}
+    return {
+        "expand": True,
+        "print_time": False,
+        "structure_detection": "auto",
+        "equality": equality,
+        "fatrop": inner,
+    }
 
 
 def ipopt_options(settings: PlannerSettings, *, warm: bool) -> dict[str, Any]:
     """IPOPT's options: bounded by iterations only, never by CPU or wall time, so a plan is the
-    same on any machine and under any load. A warm start
-    begins from the shifted primal-dual solution with a small barrier."""
+    same on any machine and under any load. A warm start begins from the shifted primal-dual
+    solution with a small barrier."""
     options: dict[str, Any] = {
         "expand": True,
         "print_time": False,
@@ -95,6 +138,8 @@ class SolveStats:
     wall_ms: float
     #: Obstacles within reach of the horizon left out for want of slots.
     dropped: int = 0
+    #: Solves tried: 1 when the first (warm, or cold without a previous plan) converged.
+    attempts: int = 0
 
 
 @dataclass
@@ -126,8 +171,9 @@ class LevelPlanner:
         s = self.settings
         rk4 = rk4_step(h)
 
-        X = [ca.SX.sym(f"X{i}", 3, N + 1) for i in range(R)]
-        U = [ca.SX.sym(f"U{i}", 2, N) for i in range(R)]
+        # Stage k: every base's (x, y, theta, v_prev, omega_prev), then (k < N) its (v, omega).
+        S = [ca.SX.sym(f"S{k}", STATE, R) for k in range(N + 1)]
+        U = [ca.SX.sym(f"U{k}", CONTROLS, R) for k in range(N)]
         x0 = ca.SX.sym("x0", 3, R)
         u0 = ca.SX.sym("u0", 2, R)
         ref = [ca.SX.sym(f"ref{i}", 2, N + 1) for i in range(R)]
@@ -136,92 +182,110 @@ class LevelPlanner:
         obs_r = ca.SX.sym("obs_r", K)
         edges = [ca.SX.sym(f"edge{e}", 4) for e in range(E)]  # a_x, a_y, b_x, b_y
 
-        cost: Any = 0
         g: list[Any] = []
         lbg: list[float] = []
         ubg: list[float] = []
 
         g_keys: list[tuple[Any, int, int]] = []
 
-        def add(expr: Any, lo: float, hi: float, group: Any, knots: Any) -> None:
+        def add(expr: Any, lo: float, hi: float, group: Any, knot: int) -> None:
             """Constraint rows, keyed by (group, knot, position) for shifting their duals."""
             g.append(expr)
             n = int(expr.numel())
             lbg.extend([lo] * n)
             ubg.extend([hi] * n)
-            ks = np.broadcast_to(np.asarray(knots), (n,))
-            g_keys.extend((group, int(k), p) for p, k in enumerate(ks))
+            g_keys.extend((group, knot, pos) for pos in range(n))
 
-        lbw: list[float] = []
-        ubw: list[float] = []
         xmin, ymin, xmax, ymax = (float(b) for b in self.bounds)
-        for i, m in enumerate(self.models):
-            r = m.radius_m
-            add(X[i][:, 0] - x0[:, i], 0.0, 0.0, ("x0", i), -1)
-            for k in range(N):
-                add(X[i][:, k + 1] - rk4(X[i][:, k], U[i][:, k]), 0.0, 0.0, ("dyn", i), k)
-            prev = ca.horzcat(u0[:, i], U[i][:, :-1])
-            dU = U[i] - prev
-            steps = np.arange(N)
-            add(dU[0, :].T, -m.a_max_mps2 * h, m.a_max_mps2 * h, ("dv", i), steps)
-            add(dU[1, :].T, -m.alpha_max_radps2 * h, m.alpha_max_radps2 * h, ("dw", i), steps)
-            if m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps):
-                half = m.track_m / 2.0
-                v_w = m.wheel_speed_max_mps
-                add((U[i][0, :] + half * U[i][1, :]).T, -v_w, v_w, ("right", i), steps)
-                add((U[i][0, :] - half * U[i][1, :]).T, -v_w, v_w, ("left", i), steps)
-            for k in range(1, N + 1):
-                p = X[i][:2, k]
-                for j in range(K):
-                    d = p - obs[j][:, k]
-                    gap = ca.dot(d, d) - (r + obs_r[j] + s.margin_m) ** 2
-                    add(gap, 0.0, ca.inf, ("obs", i, j), k)
-                for e in range(E):
-                    a, ab = edges[e][:2], edges[e][2:] - edges[e][:2]
-                    t = ca.fmin(ca.fmax(ca.dot(p - a, ab) / (ca.dot(ab, ab) + 1e-12), 0.0), 1.0)
-                    d = p - (a + t * ab)
-                    gap = ca.dot(d, d) - (r + s.margin_m) ** 2
-                    add(gap, 0.0, ca.inf, ("edge", i, e), k)
-            pos = X[i][:2, :]
-            cost += s.w_ref * ca.sumsqr(pos[:, 1:] - ref[i][:, 1:])
-            cost += s.w_goal * ca.sumsqr(pos[:, N] - ref[i][:, N])
-            cost += s.w_dv * ca.sumsqr(dU[0, :]) + s.w_dw * ca.sumsqr(dU[1, :])
-            cost += heading[1, i] * s.w_heading * (1 - ca.cos(X[i][2, N] - heading[0, i]))
-            lbw += [xmin + r, ymin + r, -ca.inf] * (N + 1)
-            ubw += [xmax - r, ymax - r, ca.inf] * (N + 1)
-            lbw += [-m.v_max_mps, -m.omega_max_radps] * N
-            ubw += [m.v_max_mps, m.omega_max_radps] * N
+        cost: Any = 0
+        for k in range(N + 1):
+            if k < N:  # the dynamics to the next stage first, as the stage detection expects
+                for i in range(R):
+                    step = ca.vertcat(rk4(S[k][:3, i], U[k][:, i]), U[k][:, i])
+                    add(S[k + 1][:, i] - step, 0.0, 0.0, ("dyn", i), k)
+            if k == 0:
+                add(ca.vec(S[0]) - ca.vec(ca.vertcat(x0, u0)), 0.0, 0.0, "start", -1)
+            else:
+                for i, m in enumerate(self.models):
+                    r, p = m.radius_m, S[k][:2, i]
+                    for j in range(K):
+                        d = p - obs[j][:, k]
+                        gap = ca.dot(d, d) - (r + obs_r[j] + s.margin_m) ** 2
+                        add(gap, 0.0, ca.inf, ("obs", i, j), k)
+                    for e in range(E):
+                        a, ab = edges[e][:2], edges[e][2:] - edges[e][:2]
+                        t = ca.fmin(ca.fmax(ca.dot(p - a, ab) / (ca.dot(ab, ab) + 1e-12), 0.0), 1.0)
+                        d = p - (a + t * ab)
+                        add(ca.dot(d, d) - (r + s.margin_m) ** 2, 0.0, ca.inf, ("edge", i, e), k)
+                    cost += s.w_ref * ca.sumsqr(p - ref[i][:, k])
+                for i in range(R):
+                    for j in range(i + 1, R):
+                        rr = self.models[i].radius_m + self.models[j].radius_m + s.margin_m
+                        d = S[k][:2, i] - S[k][:2, j]
+                        add(ca.dot(d, d) - rr**2, 0.0, ca.inf, ("pair", i, j), k)
+            if k < N:
+                for i, m in enumerate(self.models):
+                    u, du = U[k][:, i], U[k][:, i] - S[k][3:, i]
+                    add(du[0], -m.a_max_mps2 * h, m.a_max_mps2 * h, ("dv", i), k)
+                    add(du[1], -m.alpha_max_radps2 * h, m.alpha_max_radps2 * h, ("dw", i), k)
+                    if m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps):
+                        half, v_w = m.track_m / 2.0, m.wheel_speed_max_mps
+                        add(u[0] + half * u[1], -v_w, v_w, ("right", i), k)
+                        add(u[0] - half * u[1], -v_w, v_w, ("left", i), k)
+                    cost += s.w_dv * du[0] ** 2 + s.w_dw * du[1] ** 2
         for i in range(R):
-            for j in range(i + 1, R):
-                rr = self.models[i].radius_m + self.models[j].radius_m + s.margin_m
-                for k in range(1, N + 1):
-                    d = X[i][:2, k] - X[j][:2, k]
-                    add(ca.dot(d, d) - rr**2, 0.0, ca.inf, ("pair", i, j), k)
+            cost += s.w_goal * ca.sumsqr(S[N][:2, i] - ref[i][:, N])
+            cost += heading[1, i] * s.w_heading * (1 - ca.cos(S[N][2, i] - heading[0, i]))
 
-        w = ca.vertcat(*[ca.vertcat(ca.vec(X[i]), ca.vec(U[i])) for i in range(R)])
+        w = ca.vertcat(*[ca.vertcat(ca.vec(S[k]), ca.vec(U[k])) for k in range(N)], ca.vec(S[N]))
         p = ca.vertcat(
             ca.vec(x0), ca.vec(u0), *[ca.vec(r_) for r_ in ref], ca.vec(heading),
             *[ca.vec(o) for o in obs], obs_r, *edges,
         )  # fmt: skip
         problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": p}
-        self._cold = ca.nlpsol("level", "ipopt", problem, ipopt_options(s, warm=False))
-        # Replans start from the shifted previous primal-dual solution, near the optimum.
-        # A warm solve that does not converge quickly is retried cold (see solve).
-        self._warm = ca.nlpsol("level_warm", "ipopt", problem, ipopt_options(s, warm=True))
-        self._lbw, self._ubw = np.array(lbw), np.array(ubw)
+        if s.nlp_solver == "fatrop":
+            equality = [lo == hi for lo, hi in zip(lbg, ubg, strict=True)]
+            warm, cold = (fatrop_options(s, equality, warm=w_) for w_ in (True, False))
+        else:
+            warm, cold = (ipopt_options(s, warm=w_) for w_ in (True, False))
+        self._warm = ca.nlpsol("level_warm", s.nlp_solver, problem, warm)
+        self._cold = ca.nlpsol("level", s.nlp_solver, problem, cold)
+        self._problem = problem
+        self._rescuer: Any = None  # IPOPT, built when first needed
         self._lbg, self._ubg = np.array(lbg), np.array(ubg)
-        self._n_per_robot = 3 * (N + 1) + 2 * N
-        x_keys = [
-            (("X" if c < 3 * (N + 1) else "U", i), k, p)
-            for i in range(R)
-            for c, (k, p) in enumerate(
-                [(k, p) for k in range(N + 1) for p in range(3)]
-                + [(k, p) for k in range(N) for p in range(2)]
-            )
+        # Where each base's states, previous controls and controls sit in the stacked stages.
+        stride = (STATE + CONTROLS) * R
+        stage = stride * np.arange(N + 1)[:, None]
+        self._at_state = [stage + STATE * i + np.arange(3) for i in range(R)]
+        self._at_previous = [stage + STATE * i + np.arange(3, STATE) for i in range(R)]
+        self._at_control = [
+            stage[:N] + STATE * R + CONTROLS * i + np.arange(CONTROLS) for i in range(R)
         ]
+        self._n_w = int(w.numel())
+        # Bounds: the walls on every knot's position after the first, the drive's on controls.
+        self._lbw, self._ubw = np.full(self._n_w, -np.inf), np.full(self._n_w, np.inf)
+        for i, m in enumerate(self.models):
+            r = m.radius_m
+            at_xy, at_u = self._at_state[i][1:, :2], self._at_control[i]
+            self._lbw[at_xy], self._ubw[at_xy] = [xmin + r, ymin + r], [xmax - r, ymax - r]
+            self._lbw[at_u] = [-m.v_max_mps, -m.omega_max_radps]
+            self._ubw[at_u] = [m.v_max_mps, m.omega_max_radps]
+        x_keys: list[tuple[Any, int, int]] = []
+        for k in range(N + 1):  # in the order of w: each stage's states, then its controls
+            x_keys += [(("S", i), k, pos) for i in range(R) for pos in range(STATE)]
+            if k < N:
+                x_keys += [(("U", i), k, pos) for i in range(R) for pos in range(CONTROLS)]
         self._keys = {"g": g_keys, "x": x_keys}
         self._shift_maps: dict[tuple[str, int], Array] = {}
         self._duals: tuple[Array, Array] | None = None
+
+    def _solver(self, attempt: str) -> Any:
+        """The solver of an attempt: ``warm``, ``cold``, or ``rescue`` (IPOPT on the same NLP,
+        built on first use: most levels never need it)."""
+        if attempt == "rescue" and self._rescuer is None:
+            options = ipopt_options(self.settings, warm=False)
+            self._rescuer = ca.nlpsol("level_ipopt", "ipopt", self._problem, options)
+        return {"warm": self._warm, "cold": self._cold, "rescue": self._rescuer}[attempt]
 
     def _fit(self, discs: int, edges: int) -> None:
         """Rebuild with more slots if ``discs`` or ``edges`` do not fit (never fewer: the warm
@@ -251,34 +315,52 @@ class LevelPlanner:
             )
         return self._shift_maps[key]
 
-    def _unpack(self, w: Array) -> list[tuple[Array, Array]]:
-        N = self.settings.knots
-        out = []
-        for i in range(self.robots):
-            block = w[i * self._n_per_robot : (i + 1) * self._n_per_robot]
-            X = block[: 3 * (N + 1)].reshape(N + 1, 3)
-            U = block[3 * (N + 1) :].reshape(N, 2)
-            out.append((X, U))
-        return out
+    def _shifted_duals(self, t0: float) -> tuple[Array, Array] | None:
+        """The previous solve's multipliers moved by the knots elapsed (IPOPT's warm start)."""
+        if self._duals is None:
+            return None
+        shift = round((t0 - self._previous_t0) / self.step_s)
+        if not 0 <= shift < self.settings.knots:
+            return None
+        return (
+            self._duals[0][self._shift_map("x", shift)],
+            self._duals[1][self._shift_map("g", shift)],
+        )
 
-    def _initial_guess(
-        self, t0: float, x0: Array, refs: Array
-    ) -> tuple[Array, tuple[Array, Array] | None]:
-        """The shifted previous solution and its shifted duals, or a guess from the references."""
+    def _unpack(self, w: Array) -> list[tuple[Array, Array]]:
+        """Every base's states (N+1, 3) and controls (N, 2)."""
+        return [(w[xs], w[us]) for xs, us in zip(self._at_state, self._at_control, strict=True)]
+
+    def _pack(self, plans: list[tuple[Array, Array]], controls: Array) -> Array:
+        """The stacked stages of every base's states and controls, each stage's previous
+        control that of the stage before (``controls`` before the first)."""
+        w = np.empty(self._n_w)
+        for i, (X, U) in enumerate(plans):
+            w[self._at_state[i]] = X
+            w[self._at_control[i]] = U
+            w[self._at_previous[i]] = np.vstack([controls[i], U])
+        return w
+
+    def _initial_guess(self, t0: float, x0: Array, u0: Array) -> Array | None:
+        """The previous plans shifted by the time elapsed and started at ``x0``, ``u0``;
+        ``None`` without a previous plan within the horizon."""
         N = self.settings.knots
-        if self._previous is not None and self._duals is not None:
-            shift = round((t0 - self._previous_t0) / self.step_s)
-            if 0 <= shift < N:
-                lam_x = self._duals[0][self._shift_map("x", shift)]
-                lam_g = self._duals[1][self._shift_map("g", shift)]
-                parts = []
-                for (X, U), start in zip(self._unpack(self._previous), x0, strict=True):
-                    Xs = np.vstack([X[shift:], np.repeat(X[-1:], shift, axis=0)])
-                    Us = np.vstack([U[shift:], np.zeros((shift, 2))])
-                    Xs[0] = start
-                    parts.append(np.concatenate([Xs.ravel(), Us.ravel()]))
-                return np.concatenate(parts), (lam_x, lam_g)
-        parts = []
+        if self._previous is None:
+            return None
+        shift = round((t0 - self._previous_t0) / self.step_s)
+        if not 0 <= shift < N:
+            return None
+        shifted = []
+        for (X, U), start in zip(self._unpack(self._previous), x0, strict=True):
+            Xs = np.vstack([X[shift:], np.repeat(X[-1:], shift, axis=0)])
+            Us = np.vstack([U[shift:], np.zeros((shift, 2))])
+            Xs[0] = start
+            shifted.append((Xs, Us))
+        return self._pack(shifted, u0)
+
+    def _reference_guess(self, x0: Array, u0: Array, refs: Array) -> Array:
+        """The references driven along at their own pace, headings along them."""
+        guesses = []
         for start, ref in zip(x0, refs, strict=True):
             d = np.diff(ref, axis=0)
             theta = np.where(
@@ -288,9 +370,8 @@ class LevelPlanner:
             X = np.column_stack([ref, theta])
             X[0] = start
             v = np.linalg.norm(d, axis=1) / self.step_s
-            U = np.column_stack([v, np.diff(theta) / self.step_s])
-            parts.append(np.concatenate([X.ravel(), U.ravel()]))
-        return np.concatenate(parts), None
+            guesses.append((X, np.column_stack([v, np.diff(theta) / self.step_s])))
+        return self._pack(guesses, u0)
 
     def solve(
         self,
@@ -306,7 +387,7 @@ class LevelPlanner:
 
         ``refs`` (R, N+1, 2) are the chords' reference points; ``goal_headings`` (R,) and
         ``heading_on`` (R,) the goal heading and whether it is within the horizon. Returns
-        ``None`` plans when IPOPT fails or times out.
+        ``None`` plans when every solver fails.
         """
         s = self.settings
         travel = np.array([m.v_max_mps for m in self.models]) * self.step_s * s.knots
@@ -325,25 +406,32 @@ class LevelPlanner:
             slots.edges.reshape(-1),
             ]
         )  # fmt: skip
-        guess, duals = self._initial_guess(t0_s, states, refs)
-        guess = np.clip(guess, self._lbw, self._ubw)
+        shifted = self._initial_guess(t0_s, states, controls)
+        if shifted is not None:
+            shifted = np.clip(shifted, self._lbw, self._ubw)
+        cold = np.clip(self._reference_guess(states, controls, refs), self._lbw, self._ubw)
+        duals = self._shifted_duals(t0_s) if s.nlp_solver == "ipopt" else None
+        attempts = [("warm", shifted, duals)] if shifted is not None else []
+        attempts.append(("cold", cold, None))
+        if s.nlp_solver != "ipopt":
+            attempts.append(("rescue", cold, None))
         bounds = {"lbx": self._lbw, "ubx": self._ubw, "lbg": self._lbg, "ubg": self._ubg}
         start = time.perf_counter()
-        iterations = 0
+        iterations, tried = 0, 0
         ok, status, sol = False, "", {}
-        attempts = [(self._warm, duals)] if duals is not None else []
-        for solver, lam in [*attempts, (self._cold, None)]:
+        for attempt, guess, lam in attempts:
+            solver, tried = self._solver(attempt), tried + 1
+            start_duals = {} if lam is None else {"lam_x0": lam[0], "lam_g0": lam[1]}
             try:
-                if lam is not None:
-                    sol = solver(x0=guess, p=p, lam_x0=lam[0], lam_g0=lam[1], **bounds)
-                else:
-                    sol = solver(x0=guess, p=p, **bounds)
-            except RuntimeError as err:  # an evaluation error inside IPOPT: a failed solve
+                sol = solver(x0=guess, p=p, **bounds, **start_duals)
+            except RuntimeError as err:  # an evaluation error inside the solver: a failed solve
                 status = str(err).splitlines()[0]
                 continue
             stats = solver.stats()
             iterations += int(stats.get("iter_count", 0))
-            status = str(stats.get("return_status", ""))
+            status = stats.get("return_status", "")
+            if not isinstance(status, str):  # Fatrop's is a number; CasADi's unified one names it
+                status = str(stats.get("unified_return_status", status))
             ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
             if ok:
                 g = np.asarray(sol["g"]).ravel()
@@ -351,7 +439,7 @@ class LevelPlanner:
             if ok:
                 break
         wall_ms = (time.perf_counter() - start) * 1e3
-        result = SolveStats(ok, status, iterations, wall_ms, dropped)
+        result = SolveStats(ok, status, iterations, wall_ms, dropped, tried)
         if not ok:
             self._previous = self._duals = None
             return None, result

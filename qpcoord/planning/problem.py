@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from qpcoord.geometry import Array, closest_on_segments, points_at_arc_lengths
+
+#: The solvers of a level's NLP (see PlannerSettings.nlp_solver).
+NlpSolver = Literal["fatrop", "ipopt"]
 
 #: A far-away position for unused obstacle slots (m).
 FAR_M = 1e3
@@ -32,7 +36,11 @@ class PlannerSettings:
     w_dw: float = 0.1
     w_heading: float = 5.0
     max_iter: int = 200
-    #: Levels with more bases than this are planned by SCP, not IPOPT (see planning.scp).
+    #: The solver of a level's NLP (planning.nlp): ``fatrop``, warm-started from the shifted
+    #: plan, with IPOPT as the fallback; or ``ipopt`` alone, warm-started from the shifted
+    #: primal-dual solution (kept to compare: benchmarks/base_planner.py).
+    nlp_solver: NlpSolver = "fatrop"
+    #: Levels with more bases than this are planned by SCP, not one NLP (see planning.scp).
     max_coupled: int = 4
     #: Penalty per metre of a clearance's slack in a large level's SCP (see planning.scp).
     w_slack: float = 1e3

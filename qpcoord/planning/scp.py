@@ -1,6 +1,6 @@
 r"""A large priority level of nonholonomic bases planned together by sequential convex programming.
 
-IPOPT on the coupled NLP of :mod:`qpcoord.planning.nlp` grows out of reach beyond a few bases
+The coupled NLP of :mod:`qpcoord.planning.nlp` grows out of reach beyond a few bases
 (every pair of bases adds ``N`` non-convex rows), and planning the bases one at a time makes ``R``
 NLPs, each against the others' stale plans. A level of more than ``max_coupled`` bases is
 instead planned **together** by sequential convex programming (SCP; Augugliaro, Schoellig and
@@ -15,7 +15,7 @@ step of the unicycle :math:`\dot x = v\cos\theta, \dot y = v\sin\theta, \dot\the
 shifted by the time elapsed, or from the reference path, made feasible for the drive (the
 reference path too for a base whose shifted plan stands still while its reference moves: a
 standing unicycle's linearisation cannot move it sideways, so it would stand for good). For the
-same reason a base stuck a few centimetres beside its goal is seeded by its own IPOPT NLP, the
+same reason a base stuck a few centimetres beside its goal is seeded by its own NLP, the
 level's other bases as discs on their guessed paths (``_seed_short``).
 
 **One QP** in every base's states and controls:
@@ -110,7 +110,7 @@ STANDING_M = 1e-3
 #: solution just inside a row's tolerance lies outside its half-plane, where the merit prices
 #: the violation at ``w_slack``: steps toward it are refused and the replan stops early.
 #: Without it the SCP's cost on the crossing of ``tests/planning/test_scp.py`` is more than
-#: 10 % above IPOPT's. Not a guarantee (a solution may still violate a row by more); the merit
+#: 10 % above the NLP's. Not a guarantee (a solution may still violate a row by more); the merit
 #: on the true clearances judges every step.
 CLEARANCE_BACKOFF_M = 0.005
 #: A clearance row the iterate meets by more than this (m) is left out of the QP unless its
@@ -472,7 +472,7 @@ class LevelSCP:
         given: _Given,
     ) -> tuple[bool, int]:
         """Seed, in place in ``U``, every base stuck beside its goal with that base's own NLP
-        (IPOPT, :class:`~qpcoord.planning.nlp.LevelPlanner`), the level's other bases as discs
+        (:class:`~qpcoord.planning.nlp.LevelPlanner`), the level's other bases as discs
         on their guessed paths; whether any was, and the obstacles the NLPs left out.
 
         Stuck: the goal is within the horizon (``heading_on``) and within the base's radius,

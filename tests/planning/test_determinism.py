@@ -1,5 +1,5 @@
-"""Plans do not depend on the machine: no time limit inside IPOPT, the same plan bit for bit
-whether the machine is idle or busy, and in another process."""
+"""Plans do not depend on the machine: no time limit inside Fatrop or IPOPT, the same plan bit
+for bit whether the machine is idle or busy, and in another process."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from qpcoord.planning.nlp import LevelPlanner, ipopt_options
+from qpcoord.planning.nlp import LevelPlanner, fatrop_options, ipopt_options
 from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
 from qpcoord.robots.catalog import CATALOG
 from tests.conftest import ROOT
@@ -67,11 +67,15 @@ def busy_machine(workers: int = 2, seconds: float = 120.0) -> Iterator[None]:
             p.join()
 
 
-def test_ipopt_is_bounded_by_iterations_never_by_time() -> None:
-    for warm in (False, True):
-        options = ipopt_options(PlannerSettings(), warm=warm)
+def test_the_solvers_are_bounded_by_iterations_never_by_time() -> None:
+    settings = PlannerSettings()
+    ipopt = [ipopt_options(settings, warm=warm) for warm in (False, True)]
+    fatrop = [fatrop_options(settings, [], warm=warm) for warm in (False, True)]
+    for options in (*ipopt, *fatrop, *[f["fatrop"] for f in fatrop]):
         assert not [k for k in options if "time" in k and k != "print_time"], options
-        assert 0 < options["ipopt.max_iter"] <= 1000
+        assert not [k for k in options if "cpu" in k.lower()], options
+    assert all(0 < i["ipopt.max_iter"] <= 1000 for i in ipopt)
+    assert all(0 < f["fatrop"]["max_iter"] <= 1000 for f in fatrop)
 
 
 def test_the_same_plans_idle_and_on_a_busy_machine() -> None:

@@ -11,7 +11,7 @@ from qpcoord import RunResult, load_scenario, solve
 from qpcoord.geometry import polygon_distance
 from qpcoord.motion.plan import Plan
 from qpcoord.motion.tracking import UnicycleTracker, closed_loop_response, tracking_error
-from qpcoord.planning.nlp import LevelPlanner
+from qpcoord.planning.nlp import LevelPlanner, SolveStats
 from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
 from qpcoord.results.metrics import pair_clearance
 from qpcoord.robots.catalog import CATALOG
@@ -34,16 +34,17 @@ def unicycle_exact(x: np.ndarray, v: float, w: float, h: float) -> np.ndarray:
     )
 
 
-def crossing_plans() -> tuple[list, Obstacles, tuple]:
+CROSSING_MODELS = (CATALOG["bullwinkle"], CATALOG["scout2"])
+
+
+def solve_crossing(planner: LevelPlanner) -> tuple[list[Plan] | None, SolveStats, Obstacles]:
     """Two skid-steer and differential bases of one level crossing, one moving obstacle."""
-    models = (CATALOG["bullwinkle"], CATALOG["scout2"])
-    planner = LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=N, obstacle_slots=2))
     starts = np.array([[-1.5, 0.0, 0.0], [0.0, -1.5, np.pi / 2]])
     goals = [np.array([2.0, 0.0]), np.array([0.0, 2.0])]
     refs = np.stack(
         [
             reference_path(np.stack([s[:2], g]), 0.8 * m.v_max_mps, H, N)
-            for s, g, m in zip(starts, goals, models, strict=True)
+            for s, g, m in zip(starts, goals, CROSSING_MODELS, strict=True)
         ]
     )
     # A higher-priority robot crossing the same area diagonally.
@@ -51,8 +52,59 @@ def crossing_plans() -> tuple[list, Obstacles, tuple]:
     plans, stats = planner.solve(
         0.0, starts, np.zeros((2, 2)), refs, np.zeros(2), np.zeros(2), obstacle
     )
+    return plans, stats, obstacle
+
+
+def crossing_planner(solver: str = "fatrop") -> LevelPlanner:
+    settings = PlannerSettings(knots=N, obstacle_slots=2, nlp_solver=solver)  # type: ignore[arg-type]
+    return LevelPlanner(CROSSING_MODELS, H, BOUNDS, settings)
+
+
+def crossing_plans() -> tuple[list, Obstacles, tuple]:
+    plans, stats, obstacle = solve_crossing(crossing_planner())
     assert plans is not None, stats
-    return plans, obstacle, models
+    return plans, obstacle, CROSSING_MODELS
+
+
+def states_of(plans: list[Plan] | None) -> np.ndarray:
+    assert plans is not None
+    return np.stack([p.states for p in plans])
+
+
+def test_fatrop_and_ipopt_find_the_same_plan() -> None:
+    """Both solve the same NLP from the same cold start to the same optimum (their KKT
+    tolerance is 1e-6; the plans agree to 1e-5 m and rad)."""
+    fatrop, stats, _ = solve_crossing(crossing_planner("fatrop"))
+    ipopt, ipopt_stats, _ = solve_crossing(crossing_planner("ipopt"))
+    assert stats.success and ipopt_stats.success and stats.attempts == 1
+    np.testing.assert_allclose(states_of(fatrop), states_of(ipopt), atol=1e-5)
+
+
+@pytest.mark.parametrize("solver", ["fatrop", "ipopt"])
+def test_a_warm_start_from_the_optimum_stays_there(solver: str) -> None:
+    """A replan of the same problem starts from the last plan (Fatrop: primal and a small
+    barrier; IPOPT: primal-dual) and converges to it again, on the first attempt."""
+    planner = crossing_planner(solver)
+    first, _, _ = solve_crossing(planner)
+    again, stats, _ = solve_crossing(planner)
+    assert stats.attempts == 1 and stats.success
+    np.testing.assert_allclose(states_of(again), states_of(first), atol=1e-4)
+
+
+def test_when_fatrop_fails_ipopt_solves_the_level(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The fallback: a Fatrop solve that fails (here made to raise, as an evaluation error
+    does) is retried by IPOPT on the same NLP, which finds the same plan."""
+    planner = crossing_planner()
+    expected, _, _ = solve_crossing(planner)
+    planner = crossing_planner()
+
+    def failing(**_: object) -> None:
+        raise RuntimeError("Error in Function::call for 'level' [FatropInterface]")
+
+    monkeypatch.setattr(planner, "_cold", failing)
+    plans, stats, _ = solve_crossing(planner)
+    assert stats.success and stats.attempts == 2, stats
+    np.testing.assert_allclose(states_of(plans), states_of(expected), atol=1e-5)
 
 
 def assert_obeys_the_unicycle_and_every_bound(plan: Plan, m: RobotModel, tol: float) -> None:

@@ -1,5 +1,5 @@
 """A large level planned by sequential convex programming, checked against the model, its
-bounds, its clearances and IPOPT's coupled NLP (the oracle)."""
+bounds, its clearances and the coupled NLP (Fatrop; the oracle)."""
 
 from __future__ import annotations
 
@@ -85,8 +85,8 @@ def plan_cost(plans: list[Plan], refs: np.ndarray) -> float:
 
 def test_scp_is_as_good_as_the_coupled_nlp_where_bases_cross() -> None:
     """Two bases crossing at right angles with a higher-priority robot crossing both (the
-    NLP's own test scene): the SCP's plans keep apart as IPOPT's do, and their cost is within
-    10 % of IPOPT's optimum."""
+    NLP's own test scene): the SCP's plans keep apart as the NLP's do, and their cost is within
+    10 % of the NLP's optimum."""
     models = (CATALOG["bullwinkle"], CATALOG["scout2"])
     starts = np.array([[-1.5, 0.0, 0.0], [0.0, -1.5, np.pi / 2]])
     goals = np.array([[2.0, 0.0], [0.0, 2.0]])
