@@ -16,7 +16,8 @@ For every robot ``i`` and knot ``k``:
 * clearance :math:`|p_{ik} - o_{jk}|^2 \ge (r_i + r_j + m)^2` to every disc slot ``j``: the
   time-indexed trajectories of higher levels (their plans, or what a chord-following robot is
   predicted to do) and static discs, and the same constraint between the level's robots;
-  the margin ``m`` covers the motion between knots;
+  the margin ``m`` covers the motion between knots (a base that starts with less than ``m``
+  keeps what it has, less 1 mm, instead: :meth:`LevelPlanner.margins`);
 * clearance :math:`|p_{ik} - c_e(p_{ik})|^2 \ge (r_i + m)^2` to every edge slot ``e``, a
   static polygon's edge ``a_e b_e`` with :math:`c_e(p) = a_e + \mathrm{clamp}_{[0,1]}
   ((p - a_e)\cdot(b_e - a_e) / |b_e - a_e|^2)(b_e - a_e)` its closest point (a function of ``p``
@@ -65,7 +66,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from qpcoord.geometry import Array
+from qpcoord.geometry import Array, closest_on_segments, norms
 from qpcoord.motion.plan import Plan
 from qpcoord.planning.problem import Obstacles, PlannerSettings, bucket
 from qpcoord.planning.unicycle import rk4_step
@@ -77,6 +78,8 @@ WARM_MAX_ITER = 30
 #: shifted plan is near the optimum, and a large barrier first pushes it away from its active
 #: constraints. Fatrop does not take initial multipliers, so a much smaller one does not help.
 WARM_MU = 1e-2
+#: How much less than its present clearance a base starting inside a margin must keep (m).
+MARGIN_GIVE_M = 1e-3
 #: A stage's state per base: position, heading and the previous control (v, omega).
 STATE = 5
 #: A stage's controls per base.
@@ -181,6 +184,10 @@ class LevelPlanner:
         obs = [ca.SX.sym(f"obs{k}", 2, N + 1) for k in range(K)]
         obs_r = ca.SX.sym("obs_r", K)
         edges = [ca.SX.sym(f"edge{e}", 4) for e in range(E)]  # a_x, a_y, b_x, b_y
+        # Each clearance's margin: the settings' unless the base starts inside it (margins).
+        disc_m = ca.SX.sym("disc_m", R, K)
+        edge_m = ca.SX.sym("edge_m", R, E)
+        pair_m = ca.SX.sym("pair_m", R, R)
 
         g: list[Any] = []
         lbg: list[float] = []
@@ -210,17 +217,18 @@ class LevelPlanner:
                     r, p = m.radius_m, S[k][:2, i]
                     for j in range(K):
                         d = p - obs[j][:, k]
-                        gap = ca.dot(d, d) - (r + obs_r[j] + s.margin_m) ** 2
+                        gap = ca.dot(d, d) - (r + obs_r[j] + disc_m[i, j]) ** 2
                         add(gap, 0.0, ca.inf, ("obs", i, j), k)
                     for e in range(E):
                         a, ab = edges[e][:2], edges[e][2:] - edges[e][:2]
                         t = ca.fmin(ca.fmax(ca.dot(p - a, ab) / (ca.dot(ab, ab) + 1e-12), 0.0), 1.0)
                         d = p - (a + t * ab)
-                        add(ca.dot(d, d) - (r + s.margin_m) ** 2, 0.0, ca.inf, ("edge", i, e), k)
+                        gap = ca.dot(d, d) - (r + edge_m[i, e]) ** 2
+                        add(gap, 0.0, ca.inf, ("edge", i, e), k)
                     cost += s.w_ref * ca.sumsqr(p - ref[i][:, k])
                 for i in range(R):
                     for j in range(i + 1, R):
-                        rr = self.models[i].radius_m + self.models[j].radius_m + s.margin_m
+                        rr = self.models[i].radius_m + self.models[j].radius_m + pair_m[i, j]
                         d = S[k][:2, i] - S[k][:2, j]
                         add(ca.dot(d, d) - rr**2, 0.0, ca.inf, ("pair", i, j), k)
             if k < N:
@@ -241,6 +249,7 @@ class LevelPlanner:
         p = ca.vertcat(
             ca.vec(x0), ca.vec(u0), *[ca.vec(r_) for r_ in ref], ca.vec(heading),
             *[ca.vec(o) for o in obs], obs_r, *edges,
+            ca.vec(disc_m), ca.vec(edge_m), ca.vec(pair_m),
         )  # fmt: skip
         problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": p}
         if s.nlp_solver == "fatrop":
@@ -373,6 +382,33 @@ class LevelPlanner:
             guesses.append((X, np.column_stack([v, np.diff(theta) / self.step_s])))
         return self._pack(guesses, u0)
 
+    def margins(self, states: Array, slots: Obstacles) -> tuple[Array, Array, Array]:
+        r"""The margin of every clearance of this solve: to disc slots (R, K), edge slots
+        (R, E) and the level's other bases (R, R).
+
+        It is the settings' margin ``m``, unless a base starts with less: then it is the present
+        clearance ``c`` less :data:`MARGIN_GIVE_M`, :math:`\min(m, c - \epsilon)`, so the plan
+        may not come closer than the base already is, and the NLP stays feasible. A base that
+        has come within the margin of a robot standing at its goal (the safety layer lets it)
+        could otherwise never be planned again: no plan can open the margin by the first knot.
+        The next replan restores the margin once the base is clear of it.
+        """
+        m, give = self.settings.margin_m, MARGIN_GIVE_M
+        radii = np.array([b.radius_m for b in self.models])
+        xy = states[:, :2]
+        reach = radii[:, None] + slots.radii_m[None]
+        disc = norms(xy[:, None] - slots.paths[None, :, 0]) - reach
+        edges = slots.edges
+        closest = closest_on_segments(xy, edges[:, 0], edges[:, 1])
+        edge = norms(xy[:, None] - closest) - radii[:, None]
+        pair_reach = radii[:, None] + radii[None]
+        pair = norms(xy[:, None] - xy[None]) - pair_reach
+        return (
+            np.maximum(np.minimum(m, disc - give), give - reach),
+            np.maximum(np.minimum(m, edge - give), give - radii[:, None]),
+            np.maximum(np.minimum(m, pair - give), give - pair_reach),
+        )
+
     def solve(
         self,
         t0_s: float,
@@ -404,6 +440,7 @@ class LevelPlanner:
                 *[r.T.ravel(order="F") for r in refs], heading.ravel(order="F"),
                 *[o.T.ravel(order="F") for o in slots.paths], slots.radii_m,
             slots.edges.reshape(-1),
+            *[m.ravel(order="F") for m in self.margins(states, slots)],
             ]
         )  # fmt: skip
         shifted = self._initial_guess(t0_s, states, controls)

@@ -146,20 +146,46 @@ def test_an_infeasible_level_is_reported_not_raised() -> None:
     planner = LevelPlanner((m,), H, BOUNDS, PlannerSettings(knots=N, obstacle_slots=1))
     start = np.array([[0.0, 0.0, 0.0]])
     ref = reference_path(np.array([[0.0, 0.0], [2.0, 0.0]]), 0.8, H, N)[None]
-    # An obstacle that stays on top of the base: no motion gets clear of it.
-    blocked = Obstacles(np.zeros((1, N + 1, 2)), np.array([0.5]))
+    # A disc clear of the base's margin now but driving through it at 5 m/s: no motion from
+    # rest gets out of its way in time.
+    path = np.linspace([1.0, 0.0], [1.0 - 0.5 * N, 0.0], N + 1)
+    blocked = Obstacles(path[None], np.array([0.5]))
     plans, stats = planner.solve(
         0.0, start, np.zeros((1, 2)), ref, np.zeros(1), np.zeros(1), blocked
     )
     assert plans is None and not stats.success
 
 
-def test_a_run_with_a_blocked_base_ends_in_a_reported_failure() -> None:
-    # The Scout stands 0.02 m from Bullwinkle, inside the planner's 0.05 m margin; starting
-    # at rest, Bullwinkle cannot get clear within the acceleration bound.
+@pytest.mark.parametrize("inside_m", [0.03, 0.0, -0.02])
+def test_a_base_starting_inside_a_margin_is_planned_and_keeps_its_clearance(
+    inside_m: float,
+) -> None:
+    """A base that starts within the margin of a standing robot (the safety layer allows it,
+    and even a slight overlap) gets a plan, keeps the clearance it has, less 1 mm, and drives
+    on; with the full margin required from the first knot no plan exists and it would stand
+    for good."""
+    m = CATALOG["bullwinkle"]
+    planner = LevelPlanner((m,), H, BOUNDS, PlannerSettings(knots=N, obstacle_slots=1))
+    start = np.array([[0.0, 0.0, 0.0]])
+    centre = np.array([0.0, m.radius_m + 0.3 + inside_m])  # beside the base, to its left
+    standing = Obstacles(np.repeat(centre[None, None], N + 1, axis=1), np.array([0.3]))
+    ref = reference_path(np.array([[0.0, 0.0], [2.0, 0.0]]), 0.8 * m.v_max_mps, H, N)[None]
+    plans, stats = planner.solve(0.0, start, np.zeros((1, 2)), ref, np.zeros(1), np.zeros(1),
+                                 standing)  # fmt: skip
+    assert plans is not None, stats
+    gaps = np.linalg.norm(plans[0].states[:, :2] - centre, axis=1) - m.radius_m - 0.3
+    assert gaps.min() >= inside_m - 1e-3 - 1e-5
+    assert plans[0].states[-1, 0] > 0.5  # it drove on along its reference
+
+
+def test_a_base_starting_within_the_margin_of_a_standing_robot_gets_around_it() -> None:
+    # The Scout stands 0.02 m from Bullwinkle, inside the planner's 0.05 m margin, and between
+    # Bullwinkle and its goal. With the full margin required from the first knot, starting at
+    # rest, Bullwinkle could not get clear and no replan ever succeeded; it now keeps its 0.02 m
+    # and drives around.
     data = scenario_dict(
         name="blocked",
-        time={"dt": 0.1, "limit": 3.0},
+        time={"dt": 0.1, "limit": 20.0},
         robots=[
             {"name": "scout", "model": "scout2", "priority": 1,
              "start": [0.0, 0.0, 0.0], "goal": [0.0, 0.0, 0.0]},
@@ -168,8 +194,8 @@ def test_a_run_with_a_blocked_base_ends_in_a_reported_failure() -> None:
         ],
     )  # fmt: skip
     result = solve(parse_scenario(data), "force")
-    assert result.solver_failures > 0
-    assert not result.metrics.success
+    assert result.solver_failures == 0
+    assert result.metrics.success and result.metrics.collisions == 0
 
 
 @pytest.mark.parametrize("curved", [False, True], ids=["straight", "curved"])
