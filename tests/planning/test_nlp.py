@@ -12,7 +12,7 @@ from qpcoord.geometry import polygon_distance
 from qpcoord.motion.plan import Plan
 from qpcoord.motion.tracking import UnicycleTracker, closed_loop_response, tracking_error
 from qpcoord.planning.nlp import LevelPlanner, SolveStats
-from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
+from qpcoord.planning.problem import NlpSolver, Obstacles, PlannerSettings, reference_path
 from qpcoord.results.metrics import pair_clearance
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.robots.model import RobotModel
@@ -55,8 +55,8 @@ def solve_crossing(planner: LevelPlanner) -> tuple[list[Plan] | None, SolveStats
     return plans, stats, obstacle
 
 
-def crossing_planner(solver: str = "fatrop") -> LevelPlanner:
-    settings = PlannerSettings(knots=N, obstacle_slots=2, nlp_solver=solver)  # type: ignore[arg-type]
+def crossing_planner(solver: NlpSolver = "fatrop") -> LevelPlanner:
+    settings = PlannerSettings(knots=N, obstacle_slots=2, nlp_solver=solver)
     return LevelPlanner(CROSSING_MODELS, H, BOUNDS, settings)
 
 
@@ -81,7 +81,7 @@ def test_fatrop_and_ipopt_find_the_same_plan() -> None:
 
 
 @pytest.mark.parametrize("solver", ["fatrop", "ipopt"])
-def test_a_warm_start_from_the_optimum_stays_there(solver: str) -> None:
+def test_a_warm_start_from_the_optimum_stays_there(solver: NlpSolver) -> None:
     """A replan of the same problem starts from the last plan (Fatrop: primal and a small
     barrier; IPOPT: primal-dual) and converges to it again, on the first attempt."""
     planner = crossing_planner(solver)
