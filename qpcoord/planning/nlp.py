@@ -60,7 +60,9 @@ keeps its last plan (or stops the robot) and counts the failure.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cache
 from typing import Any
 
 import casadi as ca
@@ -324,12 +326,16 @@ class LevelPlanner:
             )
         return self._shift_maps[key]
 
-    def _shifted_duals(self, t0: float) -> tuple[Array, Array] | None:
-        """The previous solve's multipliers moved by the knots elapsed (IPOPT's warm start)."""
-        if self._duals is None:
+    def _shift(self, t0: float) -> int | None:
+        """The knots elapsed since the previous plan, ``None`` without one within the horizon."""
+        if self._previous is None:
             return None
         shift = round((t0 - self._previous_t0) / self.step_s)
-        if not 0 <= shift < self.settings.knots:
+        return shift if 0 <= shift < self.settings.knots else None
+
+    def _shifted_duals(self, shift: int) -> tuple[Array, Array] | None:
+        """The previous solve's multipliers moved by ``shift`` knots (IPOPT's warm start)."""
+        if self._duals is None:
             return None
         return (
             self._duals[0][self._shift_map("x", shift)],
@@ -350,15 +356,9 @@ class LevelPlanner:
             w[self._at_previous[i]] = np.vstack([controls[i], U])
         return w
 
-    def _initial_guess(self, t0: float, x0: Array, u0: Array) -> Array | None:
-        """The previous plans shifted by the time elapsed and started at ``x0``, ``u0``;
-        ``None`` without a previous plan within the horizon."""
-        N = self.settings.knots
-        if self._previous is None:
-            return None
-        shift = round((t0 - self._previous_t0) / self.step_s)
-        if not 0 <= shift < N:
-            return None
+    def _shifted_guess(self, shift: int, x0: Array, u0: Array) -> Array:
+        """The previous plans shifted by ``shift`` knots and started at ``x0``, ``u0``."""
+        assert self._previous is not None
         shifted = []
         for (X, U), start in zip(self._unpack(self._previous), x0, strict=True):
             Xs = np.vstack([X[shift:], np.repeat(X[-1:], shift, axis=0)])
@@ -443,16 +443,22 @@ class LevelPlanner:
             *[m.ravel(order="F") for m in self.margins(states, slots)],
             ]
         )  # fmt: skip
-        shifted = self._initial_guess(t0_s, states, controls)
-        if shifted is not None:
-            shifted = np.clip(shifted, self._lbw, self._ubw)
-        cold = np.clip(self._reference_guess(states, controls, refs), self._lbw, self._ubw)
-        duals = self._shifted_duals(t0_s) if s.nlp_solver == "ipopt" else None
-        attempts = [("warm", shifted, duals)] if shifted is not None else []
+        shift = self._shift(t0_s)
+        lbw, ubw = self._lbw, self._ubw
+
+        @cache
+        def cold() -> Array:  # the references' guess, made only if a cold attempt runs
+            return np.clip(self._reference_guess(states, controls, refs), lbw, ubw)
+
+        attempts: list[tuple[str, Callable[[], Array], tuple[Array, Array] | None]] = []
+        if shift is not None:
+            duals = self._shifted_duals(shift) if s.nlp_solver == "ipopt" else None
+            warm = np.clip(self._shifted_guess(shift, states, controls), lbw, ubw)
+            attempts.append(("warm", lambda: warm, duals))
         attempts.append(("cold", cold, None))
         if s.nlp_solver != "ipopt":
             attempts.append(("rescue", cold, None))
-        bounds = {"lbx": self._lbw, "ubx": self._ubw, "lbg": self._lbg, "ubg": self._ubg}
+        bounds = {"lbx": lbw, "ubx": ubw, "lbg": self._lbg, "ubg": self._ubg}
         start = time.perf_counter()
         iterations, tried = 0, 0
         ok, status, sol = False, "", {}
@@ -460,7 +466,7 @@ class LevelPlanner:
             solver, tried = self._solver(attempt), tried + 1
             start_duals = {} if lam is None else {"lam_x0": lam[0], "lam_g0": lam[1]}
             try:
-                sol = solver(x0=guess, p=p, **bounds, **start_duals)
+                sol = solver(x0=guess(), p=p, **bounds, **start_duals)
             except RuntimeError as err:  # an evaluation error inside the solver: a failed solve
                 status = str(err).splitlines()[0]
                 continue
