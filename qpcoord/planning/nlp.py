@@ -164,6 +164,10 @@ class LevelPlanner:
     def __post_init__(self) -> None:
         self.slots = self.slots or self.settings.obstacle_slots
         self.edge_slots = self.edge_slots or self.settings.edge_slots
+        self._radii = np.array([m.radius_m for m in self.models])
+        self._travel = (
+            np.array([m.v_max_mps for m in self.models]) * self.step_s * self.settings.knots
+        )
         self._build()
 
     @property
@@ -394,7 +398,7 @@ class LevelPlanner:
         The next replan restores the margin once the base is clear of it.
         """
         m, give = self.settings.margin_m, MARGIN_GIVE_M
-        radii = np.array([b.radius_m for b in self.models])
+        radii = self._radii
         xy = states[:, :2]
         reach = radii[:, None] + slots.radii_m[None]
         disc = norms(xy[:, None] - slots.paths[None, :, 0]) - reach
@@ -426,10 +430,12 @@ class LevelPlanner:
         ``None`` plans when every solver fails.
         """
         s = self.settings
-        travel = np.array([m.v_max_mps for m in self.models]) * self.step_s * s.knots
-        extra = np.array([m.radius_m for m in self.models]) + s.margin_m
         near, dropped = obstacles.within_reach(
-            states[:, :2], travel, extra, s.max_obstacle_slots, s.max_edge_slots
+            states[:, :2],
+            self._travel,
+            self._radii + s.margin_m,
+            s.max_obstacle_slots,
+            s.max_edge_slots,
         )
         self._fit(near.radii_m.shape[0], near.edges.shape[0])
         slots = near.padded(self.slots, self.edge_slots)
