@@ -8,9 +8,9 @@ or 3 higher-priority robots moving across the area:
 * **warm**: a replan 0.5 s later from the shifted previous solution, as the run does, with the
   bases moved along their first plans; median of ``REPLANS`` consecutive replans;
 
-with the planner's default solver (Fatrop, IPOPT as its fallback) and, beside it, IPOPT alone
-on the same NLP (``nlp_solver="ipopt"``, warm-started from the shifted primal-dual solution),
-and the ratio of their warm replans.
+with the planner's default solver (Fatrop, the relaxed NLP and IPOPT as its fallbacks) and,
+beside it, IPOPT alone on the same NLP (``nlp_solver="ipopt"``, warm-started from the shifted
+primal-dual solution), and the ratio of their warm replans.
 
 Then levels of 10 and 20 Scouts swapping across a circle (the ``circle`` family, one priority
 level), planned as a run plans them (:func:`qpcoord.planning.levels.replan`: more than four bases
@@ -18,7 +18,8 @@ are planned together by sequential convex programming, :mod:`qpcoord.planning.sc
 time of one replan of the whole level, median and largest over ``LEVEL_REPLANS`` replans
 ``SHIFT`` sampling times apart, with the robots driven along their plans in between, and the
 replans that failed; beside it, for 10 bases, the same level as one coupled IPOPT NLP (the
-planner of levels of up to four bases) over ``IPOPT_REPLANS`` replans, and the ratio.
+planner of levels of up to four bases) over ``IPOPT_REPLANS`` replans, the replans it failed and
+those it planned only on its relaxed NLP (giving up some clearance), and the ratio.
 
 Last, whole runs (qp update) of the circle, crossing and corridor families with 10 Scouts in
 one level, three scenes (seeds) each: whether all arrive, contacts, makespan and the replans
@@ -40,7 +41,12 @@ import numpy as np
 from qpcoord import solve
 from qpcoord.agents.factory import make_agents
 from qpcoord.agents.protocol import Horizon
-from qpcoord.planning.levels import LevelPlanners, replan, static_planning_obstacles
+from qpcoord.planning.levels import (
+    LevelPlanners,
+    ReplanCounts,
+    replan,
+    static_planning_obstacles,
+)
 from qpcoord.planning.nlp import LevelPlanner
 from qpcoord.planning.problem import NlpSolver, Obstacles, PlannerSettings, reference_path
 from qpcoord.robots.catalog import CATALOG
@@ -118,8 +124,9 @@ def run(bases: int, knots: int, obstacles: int, solver: NlpSolver) -> tuple[floa
 
 def level_replans(
     bases: int, replans: int, *, max_coupled: int | None = None
-) -> tuple[float, float, int]:
-    """Median and largest wall time (ms) of replanning a level of ``bases`` Scouts, failures.
+) -> tuple[float, float, ReplanCounts]:
+    """Median and largest wall time (ms) of replanning a level of ``bases`` Scouts, and the
+    failed and relaxed replans.
     ``max_coupled`` at least ``bases`` plans the level as one IPOPT NLP instead of by SCP (IPOPT,
     as Fatrop fails every replan of this level, and takes longer)."""
     s = generated("circle", bases, 0, model="scout2", same_priority=True)
@@ -130,21 +137,21 @@ def level_replans(
         settings = dataclasses.replace(settings, max_coupled=max_coupled, nlp_solver="ipopt")
     planners = LevelPlanners(H, world.bounds, settings)
     static = static_planning_obstacles(world, settings)
-    times, failures = [], 0
+    times, counts = [], ReplanCounts()
     for k in range(replans + 1):
         t = k * SHIFT * H
         for a in agents:
             a.prepare()
         requests = [a.plan_request(Horizon(t, H, settings.knots, True)) for a in agents]
         start = time.perf_counter()
-        failures += replan(requests, static, t, planners, s.method.goal_tolerance)
+        counts += replan(requests, static, t, planners, s.method.goal_tolerance)
         if k:  # the first replan builds the solvers
             times.append((time.perf_counter() - start) * 1e3)
         for step in range(SHIFT):
             tt = t + step * H
             for a in agents:
                 a.apply(a.command(tt, H), tt, H)
-    return statistics.median(times), max(times), failures
+    return statistics.median(times), max(times), counts
 
 
 def level_runs(family: str, bases: int, seed: int) -> dict[str, object]:
@@ -170,18 +177,18 @@ def main() -> None:
                       f"| {ipopt:.1f} | {ipopt_failures} | {ipopt / warm:.1f} |")  # fmt: skip
     print()
     print("| bases in the level | SCP replan ms (median) | SCP largest | SCP failed replans "
-          "| coupled IPOPT ms (median) | IPOPT failed | IPOPT / SCP |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|")
+          "| coupled IPOPT ms (median) | IPOPT failed | IPOPT relaxed | IPOPT / SCP |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
     for bases in (5,) if args.quick else (10, 20):
-        median, largest, failed = level_replans(bases, 2 if args.quick else LEVEL_REPLANS)
+        median, largest, scp = level_replans(bases, 2 if args.quick else LEVEL_REPLANS)
         if bases <= IPOPT_BASES:
-            ipopt, _, ipopt_failed = level_replans(
+            ipopt, _, coupled = level_replans(
                 bases, 1 if args.quick else IPOPT_REPLANS, max_coupled=bases
             )
-            versus = f"{ipopt:.1f} | {ipopt_failed} | {ipopt / median:.1f}"
+            versus = f"{ipopt:.1f} | {coupled.failures} | {coupled.relaxed} | {ipopt / median:.1f}"
         else:
-            versus = "not run (minutes per replan) | | "
-        print(f"| {bases} | {median:.1f} | {largest:.1f} | {failed} | {versus} |")
+            versus = "not run (minutes per replan) | | | "
+        print(f"| {bases} | {median:.1f} | {largest:.1f} | {scp.failures} | {versus} |")
     if args.quick:
         return
     print()

@@ -105,25 +105,37 @@ class LevelPlanners:
         return self.planners[key]
 
 
+@dataclass(frozen=True)
+class ReplanCounts:
+    """Levels of one or more replanning times whose solve failed, and levels planned by their
+    relaxed NLP (a plan that falls short of some clearance: :mod:`qpcoord.planning.nlp`)."""
+
+    failures: int = 0
+    relaxed: int = 0
+
+    def __add__(self, other: ReplanCounts) -> ReplanCounts:
+        return ReplanCounts(self.failures + other.failures, self.relaxed + other.relaxed)
+
+
 def replan(
     robots: list[PlanningRobot],
     static: Obstacles,
     t_s: float,
     planners: LevelPlanners,
     goal_tolerance_m: float,
-) -> int:
-    """New plans for every level's planned bases, in priority order; returns the failures.
+) -> ReplanCounts:
+    """New plans for every level's planned bases, in priority order; returns what failed.
 
     A level of at most ``max_coupled`` bases is one NLP (Fatrop); a larger one is planned together
     by sequential convex programming (:mod:`qpcoord.planning.scp`), so that a level of many
     bases still gets plans, in time.
     """
-    failures = 0
+    counts = ReplanCounts()
     for level in sorted({r.priority for r in robots}):
         mine = [r for r in robots if r.priority == level and r.base is not None]
         if mine:
-            failures += _plan_level(mine, robots, level, static, t_s, planners, goal_tolerance_m)
-    return failures
+            counts += _plan_level(mine, robots, level, static, t_s, planners, goal_tolerance_m)
+    return counts
 
 
 def _plan_level(
@@ -134,8 +146,8 @@ def _plan_level(
     t_s: float,
     planners: LevelPlanners,
     goal_tolerance_m: float,
-) -> int:
-    """Plans for ``group``, the planned bases of ``level``; returns 1 if the solve failed.
+) -> ReplanCounts:
+    """Plans for ``group``, the planned bases of ``level``; counts a failed or relaxed solve.
     Obstacles: the futures of higher levels (their plans, just made, or the predictions of
     robots that follow chords) and of the level's robots that follow chords."""
     s = planners.settings
@@ -184,7 +196,7 @@ def _plan_level(
         elif r.base.plan is None or r.base.plan.t_end_s < t_s + h:
             r.base.plan = Plan.standing(t_s, h, states[k], N)
         r.future = r.base.plan.positions(times)
-    return 0 if plans is not None else 1
+    return ReplanCounts(int(plans is None), int(stats.relaxed))
 
 
 def static_planning_obstacles(world: StaticWorld, settings: PlannerSettings) -> Obstacles:

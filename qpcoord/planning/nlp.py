@@ -38,11 +38,24 @@ point iteration factorises the KKT system by a Riccati recursion over the stages
 general sparse factorisation, about three times faster than IPOPT with MUMPS on the same NLP
 (``benchmarks/base_planner.py``). A replan starts Fatrop from the previous plan shifted by the
 time elapsed, with a small barrier parameter (Fatrop takes no initial multipliers); a solve
-that does not converge is retried by Fatrop from the references (a cold start), then by IPOPT,
-whose restoration phase recovers from starts that Fatrop cannot. With ``nlp_solver: ipopt``
-IPOPT alone solves the same NLP, a replan starting from the previous primal-dual solution
-shifted (every constraint row's multiplier moves to the row of the same constraint that many
-knots later).
+that does not converge is retried by Fatrop from the references (a cold start). With
+``nlp_solver: ipopt`` IPOPT alone solves the same NLP, a replan starting from the previous
+primal-dual solution shifted (every constraint row's multiplier moves to the row of the same
+constraint that many knots later).
+
+Where that fails too, the level is planned on the *relaxed* NLP: every clearance row of base
+``i`` at knot ``k`` gains a slack :math:`\sigma_{ik} \ge 0` (a pair's row
+:math:`\sigma_{ik} + \sigma_{jk}`), priced :math:`w_\sigma (\sigma_{ik} + \sigma_{ik}^2)` in the
+cost. It always has a solution. A higher-priority robot whose predicted path sweeps through a
+base faster than the base can get out of its way leaves the hard NLP without one; the relaxed
+NLP then gives the plan that falls short of the clearances least (the safety layer still keeps
+contact impossible), where the base would otherwise keep a stale plan or stand. The linear term
+makes the penalty exact: wherever the hard NLP has a solution and its multipliers are below
+:math:`w_\sigma`, the relaxed NLP's optimum is that solution with zero slacks, so a solve that
+only failed to converge gets the same plan. It is solved by the level's solver from the shifted
+plan (else the references), then, with Fatrop, by IPOPT, whose restoration phase recovers from
+starts Fatrop cannot. A plan whose slacks exceed :data:`RELAXED_SLACK` is reported as relaxed
+(``relaxed_plans`` in the run table); the next replan starts on the hard NLP again.
 
 Only obstacles within reach of the horizon take slots
 (:meth:`~qpcoord.planning.problem.Obstacles.reachable`: what the robots' top speeds can bring
@@ -53,8 +66,8 @@ counted in ``planner_obstacles_dropped``.
 Each solver is built once per shape (models of the level, ``N``, obstacle slots), with
 ``expand=True`` and parameters for everything that changes. Both solvers are bounded by
 iterations only (``max_iter`` cold, ``WARM_MAX_ITER`` warm), never by CPU or wall time, so the
-plan does not depend on the machine's speed or load. A failed solve never raises: the caller
-keeps its last plan (or stops the robot) and counts the failure.
+plan does not depend on the machine's speed or load. A solve every solver fails never raises:
+the caller keeps its last plan (or stops the robot) and counts the failure.
 """
 
 from __future__ import annotations
@@ -82,6 +95,12 @@ WARM_MAX_ITER = 30
 WARM_MU = 1e-2
 #: How much less than its present clearance a base starting inside a margin must keep (m).
 MARGIN_GIVE_M = 1e-3
+#: Price of a clearance's slack, per square metre (its rows are squared distances) and per
+#: square metre squared: an exact penalty, so the relaxed NLP's optimum is the hard NLP's
+#: whenever that one has a solution.
+SLACK_WEIGHT = 1e3
+#: A relaxed plan's slacks up to this (m^2) keep the clearances: the solver's own tolerance.
+RELAXED_SLACK = 1e-5
 #: A stage's state per base: position, heading and the previous control (v, omega).
 STATE = 5
 #: A stage's controls per base.
@@ -145,6 +164,71 @@ class SolveStats:
     dropped: int = 0
     #: Solves tried: 1 when the first (warm, or cold without a previous plan) converged.
     attempts: int = 0
+    #: The plan gives up some clearance (the relaxed NLP's slacks above RELAXED_SLACK).
+    relaxed: bool = False
+
+
+@dataclass
+class _Nlp:
+    """One NLP of a level: the CasADi problem, the bounds of its rows and variables, where each
+    base's states, previous controls, controls and slacks sit in its stacked stages, and the
+    keys of its rows and variables (group, knot, position) for shifting them."""
+
+    problem: dict[str, Any]
+    lbg: Array
+    ubg: Array
+    lbw: Array
+    ubw: Array
+    at_state: list[Array]
+    at_previous: list[Array]
+    at_control: list[Array]
+    at_slack: list[Array]
+    keys: dict[str, list[tuple[Any, int, int]]] = field(default_factory=dict)
+
+    @classmethod
+    def laid_out(
+        cls, problem: dict[str, Any], lbg: Array, ubg: Array, robots: int, knots: int, *, soft: bool
+    ) -> _Nlp:
+        """The index maps of stages ``[S_k, U_k (k < N), L_k (k >= 1, soft)]``, free bounds."""
+        R, N = robots, knots
+        sizes = [
+            STATE * R + (CONTROLS * R if k < N else 0) + (R if soft and k else 0)
+            for k in range(N + 1)
+        ]
+        stage = np.concatenate([[0], np.cumsum(sizes)[:-1]])[:, None]
+        n_w = int(sum(sizes))
+        slack_at = stage[1:, 0] + STATE * R + np.where(np.arange(1, N + 1) < N, CONTROLS * R, 0)
+        return cls(
+            problem, lbg, ubg, np.full(n_w, -np.inf), np.full(n_w, np.inf),
+            at_state=[stage + STATE * i + np.arange(3) for i in range(R)],
+            at_previous=[stage + STATE * i + np.arange(3, STATE) for i in range(R)],
+            at_control=[
+                stage[:N] + STATE * R + CONTROLS * i + np.arange(CONTROLS) for i in range(R)
+            ],
+            at_slack=[slack_at + i for i in range(R)] if soft else [],
+        )  # fmt: skip
+
+    @property
+    def soft(self) -> bool:
+        return bool(self.at_slack)
+
+    def unpack(self, w: Array) -> list[tuple[Array, Array]]:
+        """Every base's states (N+1, 3) and controls (N, 2)."""
+        return [(w[xs], w[us]) for xs, us in zip(self.at_state, self.at_control, strict=True)]
+
+    def pack(self, plans: list[tuple[Array, Array]], controls: Array) -> Array:
+        """The stacked stages of every base's states and controls, each stage's previous
+        control that of the stage before (``controls`` before the first); slacks zero."""
+        w = np.zeros(self.lbw.shape[0])
+        for i, (X, U) in enumerate(plans):
+            w[self.at_state[i]] = X
+            w[self.at_control[i]] = U
+            w[self.at_previous[i]] = np.vstack([controls[i], U])
+        return w
+
+    def slack(self, w: Array) -> float:
+        """The largest slack of ``w`` (zero for the NLP with hard clearances)."""
+        return float(max((w[at].max() for at in self.at_slack), default=0.0))
 
 
 @dataclass
@@ -175,14 +259,37 @@ class LevelPlanner:
         return len(self.models)
 
     def _build(self) -> None:
+        """The NLP with hard clearances and its two Fatrop (or IPOPT) solvers; the relaxed NLP
+        and the rescuer are built when first needed."""
+        s = self.settings
+        self._hard = self._nlp(soft=False)
+        if s.nlp_solver == "fatrop":
+            equality = [lo == hi for lo, hi in zip(self._hard.lbg, self._hard.ubg, strict=True)]
+            warm, cold = (fatrop_options(s, equality, warm=w_) for w_ in (True, False))
+        else:
+            warm, cold = (ipopt_options(s, warm=w_) for w_ in (True, False))
+        self._warm = ca.nlpsol("level_warm", s.nlp_solver, self._hard.problem, warm)
+        self._cold = ca.nlpsol("level", s.nlp_solver, self._hard.problem, cold)
+        self._soft: _Nlp | None = None
+        self._relaxer: Any = None
+        self._rescuer: Any = None
+        self._shift_maps: dict[tuple[str, int], Array] = {}
+        self._duals: tuple[Array, Array] | None = None
+
+    def _nlp(self, *, soft: bool) -> _Nlp:
+        """The level's NLP; ``soft``: every clearance row of base ``i`` at knot ``k`` relaxed by
+        a slack :math:`\\sigma_{ik} \\ge 0` (a pair's by :math:`\\sigma_{ik} + \\sigma_{jk}`),
+        priced :math:`w_\\sigma (\\sigma + \\sigma^2)` (:data:`SLACK_WEIGHT`)."""
         N, K, R, h = self.settings.knots, self.slots, self.robots, self.step_s
         E = self.edge_slots
         s = self.settings
         rk4 = rk4_step(h)
 
-        # Stage k: every base's (x, y, theta, v_prev, omega_prev), then (k < N) its (v, omega).
+        # Stage k: every base's (x, y, theta, v_prev, omega_prev), then (k < N) its (v, omega),
+        # then (k >= 1, soft) its slack.
         S = [ca.SX.sym(f"S{k}", STATE, R) for k in range(N + 1)]
         U = [ca.SX.sym(f"U{k}", CONTROLS, R) for k in range(N)]
+        L = [ca.SX.sym(f"L{k}", 1, R) for k in range(N + 1)]  # slacks (soft); L[0] unused
         x0 = ca.SX.sym("x0", 3, R)
         u0 = ca.SX.sym("u0", 2, R)
         ref = [ca.SX.sym(f"ref{i}", 2, N + 1) for i in range(R)]
@@ -209,7 +316,10 @@ class LevelPlanner:
             ubg.extend([hi] * n)
             g_keys.extend((group, knot, pos) for pos in range(n))
 
-        xmin, ymin, xmax, ymax = (float(b) for b in self.bounds)
+        def relaxed(gap: Any, k: int, *bases: int) -> Any:
+            """A clearance row ``gap >= 0`` of ``bases`` at knot ``k``, with their slacks."""
+            return gap + sum(L[k][i] for i in bases) if soft else gap
+
         cost: Any = 0
         for k in range(N + 1):
             if k < N:  # the dynamics to the next stage first, as the stage detection expects
@@ -224,19 +334,21 @@ class LevelPlanner:
                     for j in range(K):
                         d = p - obs[j][:, k]
                         gap = ca.dot(d, d) - (r + obs_r[j] + disc_m[i, j]) ** 2
-                        add(gap, 0.0, ca.inf, ("obs", i, j), k)
+                        add(relaxed(gap, k, i), 0.0, ca.inf, ("obs", i, j), k)
                     for e in range(E):
                         a, ab = edges[e][:2], edges[e][2:] - edges[e][:2]
                         t = ca.fmin(ca.fmax(ca.dot(p - a, ab) / (ca.dot(ab, ab) + 1e-12), 0.0), 1.0)
                         d = p - (a + t * ab)
                         gap = ca.dot(d, d) - (r + edge_m[i, e]) ** 2
-                        add(gap, 0.0, ca.inf, ("edge", i, e), k)
+                        add(relaxed(gap, k, i), 0.0, ca.inf, ("edge", i, e), k)
                     cost += s.w_ref * ca.sumsqr(p - ref[i][:, k])
+                    if soft:
+                        cost += SLACK_WEIGHT * (L[k][i] + L[k][i] ** 2)
                 for i in range(R):
                     for j in range(i + 1, R):
                         rr = self.models[i].radius_m + self.models[j].radius_m + pair_m[i, j]
                         d = S[k][:2, i] - S[k][:2, j]
-                        add(ca.dot(d, d) - rr**2, 0.0, ca.inf, ("pair", i, j), k)
+                        add(relaxed(ca.dot(d, d) - rr**2, k, i, j), 0.0, ca.inf, ("pair", i, j), k)
             if k < N:
                 for i, m in enumerate(self.models):
                     u, du = U[k][:, i], U[k][:, i] - S[k][3:, i]
@@ -251,56 +363,62 @@ class LevelPlanner:
             cost += s.w_goal * ca.sumsqr(S[N][:2, i] - ref[i][:, N])
             cost += heading[1, i] * s.w_heading * (1 - ca.cos(S[N][2, i] - heading[0, i]))
 
-        w = ca.vertcat(*[ca.vertcat(ca.vec(S[k]), ca.vec(U[k])) for k in range(N)], ca.vec(S[N]))
+        stages: list[Any] = []
+        x_keys: list[tuple[Any, int, int]] = []
+        for k in range(N + 1):  # the order of w: each stage's states, controls, slacks
+            stages.append(ca.vec(S[k]))
+            x_keys += [(("S", i), k, pos) for i in range(R) for pos in range(STATE)]
+            if k < N:
+                stages.append(ca.vec(U[k]))
+                x_keys += [(("U", i), k, pos) for i in range(R) for pos in range(CONTROLS)]
+            if soft and k:
+                stages.append(ca.vec(L[k]))
+                x_keys += [(("L", i), k, 0) for i in range(R)]
+        w = ca.vertcat(*stages)
         p = ca.vertcat(
             ca.vec(x0), ca.vec(u0), *[ca.vec(r_) for r_ in ref], ca.vec(heading),
             *[ca.vec(o) for o in obs], obs_r, *edges,
             ca.vec(disc_m), ca.vec(edge_m), ca.vec(pair_m),
         )  # fmt: skip
         problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": p}
-        if s.nlp_solver == "fatrop":
-            equality = [lo == hi for lo, hi in zip(lbg, ubg, strict=True)]
-            warm, cold = (fatrop_options(s, equality, warm=w_) for w_ in (True, False))
-        else:
-            warm, cold = (ipopt_options(s, warm=w_) for w_ in (True, False))
-        self._warm = ca.nlpsol("level_warm", s.nlp_solver, problem, warm)
-        self._cold = ca.nlpsol("level", s.nlp_solver, problem, cold)
-        self._problem = problem
-        self._rescuer: Any = None  # IPOPT, built when first needed
-        self._lbg, self._ubg = np.array(lbg), np.array(ubg)
-        # Where each base's states, previous controls and controls sit in the stacked stages.
-        stride = (STATE + CONTROLS) * R
-        stage = stride * np.arange(N + 1)[:, None]
-        self._at_state = [stage + STATE * i + np.arange(3) for i in range(R)]
-        self._at_previous = [stage + STATE * i + np.arange(3, STATE) for i in range(R)]
-        self._at_control = [
-            stage[:N] + STATE * R + CONTROLS * i + np.arange(CONTROLS) for i in range(R)
-        ]
-        self._n_w = int(w.numel())
-        # Bounds: the walls on every knot's position after the first, the drive's on controls.
-        self._lbw, self._ubw = np.full(self._n_w, -np.inf), np.full(self._n_w, np.inf)
+        nlp = _Nlp.laid_out(problem, np.array(lbg), np.array(ubg), R, N, soft=soft)
+        nlp.keys = {"g": g_keys, "x": x_keys}
+        # Bounds: the walls on every knot's position after the first, the drive's on controls,
+        # slacks non-negative.
+        xmin, ymin, xmax, ymax = (float(b) for b in self.bounds)
         for i, m in enumerate(self.models):
             r = m.radius_m
-            at_xy, at_u = self._at_state[i][1:, :2], self._at_control[i]
-            self._lbw[at_xy], self._ubw[at_xy] = [xmin + r, ymin + r], [xmax - r, ymax - r]
-            self._lbw[at_u] = [-m.v_max_mps, -m.omega_max_radps]
-            self._ubw[at_u] = [m.v_max_mps, m.omega_max_radps]
-        x_keys: list[tuple[Any, int, int]] = []
-        for k in range(N + 1):  # in the order of w: each stage's states, then its controls
-            x_keys += [(("S", i), k, pos) for i in range(R) for pos in range(STATE)]
-            if k < N:
-                x_keys += [(("U", i), k, pos) for i in range(R) for pos in range(CONTROLS)]
-        self._keys = {"g": g_keys, "x": x_keys}
-        self._shift_maps: dict[tuple[str, int], Array] = {}
-        self._duals: tuple[Array, Array] | None = None
+            at_xy, at_u = nlp.at_state[i][1:, :2], nlp.at_control[i]
+            nlp.lbw[at_xy], nlp.ubw[at_xy] = [xmin + r, ymin + r], [xmax - r, ymax - r]
+            nlp.lbw[at_u] = [-m.v_max_mps, -m.omega_max_radps]
+            nlp.ubw[at_u] = [m.v_max_mps, m.omega_max_radps]
+            if soft:
+                nlp.lbw[nlp.at_slack[i]] = 0.0
+        return nlp
 
     def _solver(self, attempt: str) -> Any:
-        """The solver of an attempt: ``warm``, ``cold``, or ``rescue`` (IPOPT on the same NLP,
-        built on first use: most levels never need it)."""
+        """The solver of an attempt: ``warm`` and ``cold`` on the NLP; ``relaxed``, the level's
+        solver on the relaxed NLP, and (with Fatrop) ``rescue``, IPOPT on it -- built on first
+        use: most levels never need them."""
+        if attempt == "relaxed" and self._relaxer is None:
+            soft, s = self._relaxed(), self.settings
+            if s.nlp_solver == "fatrop":
+                equality = [lo == hi for lo, hi in zip(soft.lbg, soft.ubg, strict=True)]
+                options = fatrop_options(s, equality, warm=False)
+            else:
+                options = ipopt_options(s, warm=False)
+            self._relaxer = ca.nlpsol("level_relaxed", s.nlp_solver, soft.problem, options)
         if attempt == "rescue" and self._rescuer is None:
             options = ipopt_options(self.settings, warm=False)
-            self._rescuer = ca.nlpsol("level_ipopt", "ipopt", self._problem, options)
-        return {"warm": self._warm, "cold": self._cold, "rescue": self._rescuer}[attempt]
+            self._rescuer = ca.nlpsol("level_ipopt", "ipopt", self._relaxed().problem, options)
+        solvers = {"warm": self._warm, "cold": self._cold}
+        return solvers.get(attempt) or {"relaxed": self._relaxer, "rescue": self._rescuer}[attempt]
+
+    def _relaxed(self) -> _Nlp:
+        """The relaxed NLP, built on first use."""
+        if self._soft is None:
+            self._soft = self._nlp(soft=True)
+        return self._soft
 
     def _fit(self, discs: int, edges: int) -> None:
         """Rebuild with more slots if ``discs`` or ``edges`` do not fit (never fewer: the warm
@@ -317,7 +435,7 @@ class LevelPlanner:
         """Index of the row ``shift`` knots later in the same group (its last row if none)."""
         key = (which, shift)
         if key not in self._shift_maps:
-            keys = self._keys[which]
+            keys = self._hard.keys[which]
             where: dict[tuple[Any, int, int], int] = {k: n for n, k in enumerate(keys)}
             last: dict[tuple[Any, int], int] = {}
             for n, (group, _, pos) in enumerate(keys):
@@ -346,32 +464,18 @@ class LevelPlanner:
             self._duals[1][self._shift_map("g", shift)],
         )
 
-    def _unpack(self, w: Array) -> list[tuple[Array, Array]]:
-        """Every base's states (N+1, 3) and controls (N, 2)."""
-        return [(w[xs], w[us]) for xs, us in zip(self._at_state, self._at_control, strict=True)]
-
-    def _pack(self, plans: list[tuple[Array, Array]], controls: Array) -> Array:
-        """The stacked stages of every base's states and controls, each stage's previous
-        control that of the stage before (``controls`` before the first)."""
-        w = np.empty(self._n_w)
-        for i, (X, U) in enumerate(plans):
-            w[self._at_state[i]] = X
-            w[self._at_control[i]] = U
-            w[self._at_previous[i]] = np.vstack([controls[i], U])
-        return w
-
-    def _shifted_guess(self, shift: int, x0: Array, u0: Array) -> Array:
-        """The previous plans shifted by ``shift`` knots and started at ``x0``, ``u0``."""
+    def _shifted_guess(self, shift: int, x0: Array) -> list[tuple[Array, Array]]:
+        """The previous plans shifted by ``shift`` knots and started at ``x0``."""
         assert self._previous is not None
         shifted = []
-        for (X, U), start in zip(self._unpack(self._previous), x0, strict=True):
+        for (X, U), start in zip(self._hard.unpack(self._previous), x0, strict=True):
             Xs = np.vstack([X[shift:], np.repeat(X[-1:], shift, axis=0)])
             Us = np.vstack([U[shift:], np.zeros((shift, 2))])
             Xs[0] = start
             shifted.append((Xs, Us))
-        return self._pack(shifted, u0)
+        return shifted
 
-    def _reference_guess(self, x0: Array, u0: Array, refs: Array) -> Array:
+    def _reference_guess(self, x0: Array, refs: Array) -> list[tuple[Array, Array]]:
         """The references driven along at their own pace, headings along them."""
         guesses = []
         for start, ref in zip(x0, refs, strict=True):
@@ -384,7 +488,7 @@ class LevelPlanner:
             X[0] = start
             v = np.linalg.norm(d, axis=1) / self.step_s
             guesses.append((X, np.column_stack([v, np.diff(theta) / self.step_s])))
-        return self._pack(guesses, u0)
+        return guesses
 
     def margins(self, states: Array, slots: Obstacles) -> tuple[Array, Array, Array]:
         r"""The margin of every clearance of this solve: to disc slots (R, K), edge slots
@@ -450,29 +554,33 @@ class LevelPlanner:
             ]
         )  # fmt: skip
         shift = self._shift(t0_s)
-        lbw, ubw = self._lbw, self._ubw
+        warm = None if shift is None else self._shifted_guess(shift, states)
 
         @cache
-        def cold() -> Array:  # the references' guess, made only if a cold attempt runs
-            return np.clip(self._reference_guess(states, controls, refs), lbw, ubw)
+        def reference() -> list[tuple[Array, Array]]:  # made only if a cold attempt runs
+            return self._reference_guess(states, refs)
 
-        attempts: list[tuple[str, Callable[[], Array], tuple[Array, Array] | None]] = []
-        if shift is not None:
-            duals = self._shifted_duals(shift) if s.nlp_solver == "ipopt" else None
-            warm = np.clip(self._shifted_guess(shift, states, controls), lbw, ubw)
-            attempts.append(("warm", lambda: warm, duals))
-        attempts.append(("cold", cold, None))
+        # (attempt, its guess, its initial multipliers): warm from the shifted plan, cold from
+        # the references, then the relaxed NLP from the best of the two.
+        attempts: list[tuple[str, Callable[[], list[tuple[Array, Array]]], bool]] = []
+        if warm is not None:
+            attempts.append(("warm", lambda: warm, s.nlp_solver == "ipopt"))
+        attempts.append(("cold", reference, False))
+        attempts.append(("relaxed", (lambda: warm) if warm is not None else reference, False))
         if s.nlp_solver != "ipopt":
-            attempts.append(("rescue", cold, None))
-        bounds = {"lbx": lbw, "ubx": ubw, "lbg": self._lbg, "ubg": self._ubg}
+            attempts.append(("rescue", reference, False))
         start = time.perf_counter()
         iterations, tried = 0, 0
-        ok, status, sol = False, "", {}
-        for attempt, guess, lam in attempts:
+        ok, status, sol, nlp = False, "", {}, self._hard
+        for attempt, guess, with_duals in attempts:
             solver, tried = self._solver(attempt), tried + 1
+            nlp = self._hard if attempt in ("warm", "cold") else self._relaxed()
+            lam = self._shifted_duals(shift) if with_duals and shift is not None else None
             start_duals = {} if lam is None else {"lam_x0": lam[0], "lam_g0": lam[1]}
+            x0 = np.clip(nlp.pack(guess(), controls), nlp.lbw, nlp.ubw)
+            bounds = {"lbx": nlp.lbw, "ubx": nlp.ubw, "lbg": nlp.lbg, "ubg": nlp.ubg}
             try:
-                sol = solver(x0=guess(), p=p, **bounds, **start_duals)
+                sol = solver(x0=x0, p=p, **bounds, **start_duals)
             except RuntimeError as err:  # an evaluation error inside the solver: a failed solve
                 status = str(err).splitlines()[0]
                 continue
@@ -484,16 +592,22 @@ class LevelPlanner:
             ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
             if ok:
                 g = np.asarray(sol["g"]).ravel()
-                ok = bool(np.all(g >= self._lbg - 1e-5) and np.all(g <= self._ubg + 1e-5))
+                ok = bool(np.all(g >= nlp.lbg - 1e-5) and np.all(g <= nlp.ubg + 1e-5))
             if ok:
                 break
         wall_ms = (time.perf_counter() - start) * 1e3
-        result = SolveStats(ok, status, iterations, wall_ms, dropped, tried)
+        w = np.asarray(sol["x"]).ravel() if ok else np.zeros(0)
+        relaxed = ok and nlp.slack(w) > RELAXED_SLACK
+        result = SolveStats(ok, status, iterations, wall_ms, dropped, tried, relaxed)
         if not ok:
             self._previous = self._duals = None
             return None, result
-        w = np.asarray(sol["x"]).ravel()
-        self._previous, self._previous_t0 = w, t0_s
-        self._duals = (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
-        plans = [Plan(t0_s, self.step_s, X, U) for X, U in self._unpack(w)]
+        bases = nlp.unpack(w)
+        # The next replan starts from this plan, in the hard NLP's layout; IPOPT's multipliers
+        # carry only from a solve of that NLP.
+        self._previous, self._previous_t0 = self._hard.pack(bases, controls), t0_s
+        self._duals = None
+        if not nlp.soft:
+            self._duals = (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
+        plans = [Plan(t0_s, self.step_s, X, U) for X, U in bases]
         return plans, result

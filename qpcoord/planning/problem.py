@@ -37,8 +37,9 @@ class PlannerSettings:
     w_heading: float = 5.0
     max_iter: int = 200
     #: The solver of a level's NLP (planning.nlp): ``fatrop``, warm-started from the shifted
-    #: plan, with IPOPT as the fallback; or ``ipopt`` alone, warm-started from the shifted
-    #: primal-dual solution (kept to compare: benchmarks/base_planner.py).
+    #: plan, with the relaxed NLP and IPOPT as the fallbacks; or ``ipopt`` alone (on both
+    #: NLPs), warm-started from the shifted primal-dual solution (kept to compare:
+    #: benchmarks/base_planner.py).
     nlp_solver: NlpSolver = "fatrop"
     #: Levels with more bases than this are planned by SCP, not one NLP (see planning.scp).
     max_coupled: int = 4

@@ -26,8 +26,8 @@ if TYPE_CHECKING:
 RUN_COLUMNS = (
     "scenario", "update", "success", "collisions", "min_clearance_m", "makespan_s",
     "path_ratio_mean", "path_ratio_max", "jerk_mean", "ee_line_dev_max_m", "ee_line_failures",
-    "cycle_ms_median", "cycle_ms_p95", "solver_failures", "safety_active_frac", "safety_infeasible",
-    "safety_brakes", "deadlocks_resolved", "priority_swaps", "shortcuts",
+    "cycle_ms_median", "cycle_ms_p95", "solver_failures", "relaxed_plans", "safety_active_frac",
+    "safety_infeasible", "safety_brakes", "deadlocks_resolved", "priority_swaps", "shortcuts",
     "planner_obstacles_dropped", "wall_s", "error",
 )  # fmt: skip
 ROBOT_COLUMNS = (
@@ -86,6 +86,7 @@ class RunResult:
     safety_ms: Array = field(default_factory=lambda: np.zeros(0))
     deadlocks_resolved: Array | None = None
     planner_obstacles_dropped: int = 0
+    relaxed_plans: int = 0
     ee_line_failures: int = 0
     priority_swaps: int = 0
     shortcuts: int = 0
@@ -124,6 +125,7 @@ class RunResult:
             "cycle_ms_median": float(np.median(cyc)),
             "cycle_ms_p95": float(np.percentile(cyc, 95)),
             "solver_failures": self.solver_failures,
+            "relaxed_plans": self.relaxed_plans,
             "safety_active_frac": float(np.mean(self.safety_active_frac())),
             "safety_infeasible": ""
             if self.safety_infeasible is None

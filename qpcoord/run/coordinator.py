@@ -98,7 +98,9 @@ def solve(
         renew = (step - 1) % m.replan_every == 0 or any(a.needs_plan() for a in agents)
         horizon = Horizon(t, dt, m.plan_knots, renew)
         requests = [a.plan_request(horizon) for a in agents]
-        counts.solver_failures += replan(requests, static_obstacles, t, planners, m.goal_tolerance)
+        planned = replan(requests, static_obstacles, t, planners, m.goal_tolerance)
+        counts.solver_failures += planned.failures
+        counts.relaxed_plans += planned.relaxed
         commands = [a.command(t, dt) for a in agents]
         if safety is not None:
             pairs = zip(agents, commands, strict=True)

@@ -25,6 +25,7 @@ class RunCounts:
     """What a run counts beside its trajectories (see docs/metrics.md)."""
 
     solver_failures: int = 0
+    relaxed_plans: int = 0
     ee_line_failures: int = 0
     planner_obstacles_dropped: int = 0
     priority_swaps: int = 0
@@ -127,6 +128,7 @@ class Recorder:
             planned_configurations={n: np.stack(q) for n, q in self.planned.items()},
             cycle_ms=np.asarray(self.cycle_ms),
             solver_failures=counts.solver_failures,
+            relaxed_plans=counts.relaxed_plans,
             metrics=run_metrics,
             robot_metrics=robot_metrics,
             wall_s=wall_s,

@@ -9,8 +9,11 @@ import pytest
 
 from qpcoord import RunResult, load_scenario, solve
 from qpcoord.geometry import polygon_distance
+from qpcoord.motion.base import BaseState
 from qpcoord.motion.plan import Plan
+from qpcoord.motion.tracked import TrackedBase
 from qpcoord.motion.tracking import UnicycleTracker, closed_loop_response, tracking_error
+from qpcoord.planning.levels import LevelPlanners, PlanningRobot, ReplanCounts, replan
 from qpcoord.planning.nlp import LevelPlanner, SolveStats
 from qpcoord.planning.problem import NlpSolver, Obstacles, PlannerSettings, reference_path
 from qpcoord.results.metrics import pair_clearance
@@ -91,20 +94,42 @@ def test_a_warm_start_from_the_optimum_stays_there(solver: NlpSolver) -> None:
     np.testing.assert_allclose(states_of(again), states_of(first), atol=1e-4)
 
 
-def test_when_fatrop_fails_ipopt_solves_the_level(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The fallback: a Fatrop solve that fails (here made to raise, as an evaluation error
-    does) is retried by IPOPT on the same NLP, which finds the same plan."""
+@pytest.mark.parametrize(
+    ("failing", "attempts", "tol"), [({"cold"}, 2, 1e-5), ({"cold", "relaxed"}, 3, 1e-3)]
+)
+def test_when_fatrop_fails_the_relaxed_nlp_then_ipopt_solve_the_level(
+    monkeypatch: pytest.MonkeyPatch, failing: set[str], attempts: int, tol: float
+) -> None:
+    """The fallbacks: a Fatrop solve that fails (here made to raise, as an evaluation error
+    does) is retried on the relaxed NLP, by Fatrop and then by IPOPT. Its slacks are an exact
+    penalty: where the clearances can be kept, they find the same plan, not relaxed -- to
+    Fatrop's tolerance, and to 1e-3 for IPOPT, whose objective scaling (by the gradient, here
+    the slacks' price) loosens its tolerance on this NLP (measured: 1.9e-4)."""
+    expected, _, _ = solve_crossing(crossing_planner())
     planner = crossing_planner()
-    expected, _, _ = solve_crossing(planner)
-    planner = crossing_planner()
+    solver_of = planner._solver
 
-    def failing(**_: object) -> None:
-        raise RuntimeError("Error in Function::call for 'level' [FatropInterface]")
+    def failing_solver(attempt: str) -> object:
+        def fail(**_: object) -> None:
+            raise RuntimeError(f"Error in Function::call for '{attempt}' [FatropInterface]")
 
-    monkeypatch.setattr(planner, "_cold", failing)
+        return fail if attempt in failing else solver_of(attempt)
+
+    monkeypatch.setattr(planner, "_solver", failing_solver)
     plans, stats, _ = solve_crossing(planner)
-    assert stats.success and stats.attempts == 2, stats
-    np.testing.assert_allclose(states_of(plans), states_of(expected), atol=1e-5)
+    assert stats.success and stats.attempts == attempts and not stats.relaxed, stats
+    np.testing.assert_allclose(states_of(plans), states_of(expected), atol=tol)
+
+
+def test_a_level_every_solver_fails_is_reported_not_raised(monkeypatch: pytest.MonkeyPatch) -> None:
+    planner = crossing_planner()
+
+    def fail(**_: object) -> None:
+        raise RuntimeError("Error in Function::call [FatropInterface]")
+
+    monkeypatch.setattr(planner, "_solver", lambda attempt: fail)
+    plans, stats, _ = solve_crossing(planner)
+    assert plans is None and not stats.success and stats.attempts == 3
 
 
 def assert_obeys_the_unicycle_and_every_bound(plan: Plan, m: RobotModel, tol: float) -> None:
@@ -141,19 +166,44 @@ def test_plans_keep_clear_of_the_higher_level_and_of_each_other_in_continuous_ti
     assert gap.min() < 0.2
 
 
-def test_an_infeasible_level_is_reported_not_raised() -> None:
+def test_a_level_without_a_clear_plan_gets_the_one_that_gives_up_least() -> None:
+    """A disc clear of the base's margin now but driving through it at 5 m/s: no motion from
+    rest gets out of its way in time, so no plan keeps every clearance. The relaxed NLP gives
+    a plan, reported as relaxed, that keeps every bound of the drive, falls short of the margin
+    only at knots where standing still would too, and at worst by less."""
     m = CATALOG["scout2"]
     planner = LevelPlanner((m,), H, BOUNDS, PlannerSettings(knots=N, obstacle_slots=1))
     start = np.array([[0.0, 0.0, 0.0]])
     ref = reference_path(np.array([[0.0, 0.0], [2.0, 0.0]]), 0.8, H, N)[None]
-    # A disc clear of the base's margin now but driving through it at 5 m/s: no motion from
-    # rest gets out of its way in time.
     path = np.linspace([1.0, 0.0], [1.0 - 0.5 * N, 0.0], N + 1)
     blocked = Obstacles(path[None], np.array([0.5]))
     plans, stats = planner.solve(
         0.0, start, np.zeros((1, 2)), ref, np.zeros(1), np.zeros(1), blocked
     )
-    assert plans is None and not stats.success
+    assert plans is not None and stats.success and stats.relaxed, stats
+    assert_obeys_the_unicycle_and_every_bound(plans[0], m, 1e-6)
+    gaps = np.linalg.norm(plans[0].states[:, :2] - path, axis=1) - m.radius_m - 0.5
+    standing = np.linalg.norm(start[0, :2] - path, axis=1) - m.radius_m - 0.5
+    margin = planner.settings.margin_m
+    short = np.flatnonzero(gaps < margin - 1e-5)
+    assert short.size and set(short) <= set(np.flatnonzero(standing < margin)), short
+    assert gaps.min() > standing.min(), (gaps.min(), standing.min())
+
+
+def test_a_replan_answered_by_the_relaxed_nlp_is_counted_and_its_plan_followed() -> None:
+    """The same sweep through a Scout, by a higher-priority robot's predicted path: the level
+    counts one relaxed plan and no failure, and the Scout gets the plan (not a standing one)."""
+    m, xavier = CATALOG["scout2"], CATALOG["xavier"]
+    path = np.linspace([1.0, 0.0], [1.0 - 0.5 * N, 0.0], N + 1)
+    higher = PlanningRobot(0, 1, xavier, BaseState(1.0, 0.0, np.pi), path[[0, -1]], np.pi,
+                           future=path)  # fmt: skip
+    scout = PlanningRobot(1, 2, m, BaseState(0.0, 0.0, 0.0), np.array([[0.0, 0.0], [2.0, 0.0]]),
+                          0.0, base=TrackedBase(m))  # fmt: skip
+    planners = LevelPlanners(H, BOUNDS, PlannerSettings(knots=N, obstacle_slots=1))
+    counts = replan([higher, scout], Obstacles.empty(N), 0.0, planners, 0.05)
+    assert counts == ReplanCounts(failures=0, relaxed=1)
+    assert scout.base is not None and scout.base.plan is not None
+    assert np.abs(scout.base.plan.inputs).max() > 0.1  # it moves: the relaxed plan, not standing
 
 
 @pytest.mark.parametrize("inside_m", [0.03, 0.0, -0.02])

@@ -279,8 +279,8 @@ def test_a_large_level_is_planned_together_and_kept_apart() -> None:
         for i, (m, s) in enumerate(zip(models, starts, strict=True))
     ]
     planners = LevelPlanners(H, BOUNDS, SETTINGS)
-    failures = replan(robots, Obstacles.empty(N), 0.0, planners, 0.1)
-    assert failures == 0
+    counts = replan(robots, Obstacles.empty(N), 0.0, planners, 0.1)
+    assert counts.failures == 0 and counts.relaxed == 0
     assert [type(p) for p in planners.planners.values()] == [LevelSCP]
     paths = np.stack([r.base.plan.states[:, :2] for r in robots if r.base and r.base.plan], 1)
     radii = np.array([m.radius_m for m in models])
