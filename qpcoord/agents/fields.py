@@ -17,6 +17,13 @@ it reaches when I reach that way pose, both chords travelled at top speed. Match
 by index, matters where chords differ in length: a robot near its goal has its way poses a few
 centimetres apart, reached within a second, and matched by index they would be repelled from the
 whole of a long chord -- from where the other robot will be in ten seconds.
+
+A predicted robot also has a heading at the matched time (its chord's leg there; none at its
+goal), and a way pose that lies ahead of it is pushed aside, out of its way, not ahead of it
+(:meth:`~qpcoord.world.obstacles.ObstacleField.clearance`). Pushed straight away from where the
+other will be, a robot whose chord crosses a higher-priority robot's path a little ahead of it
+is pushed along that path, ahead of it, for as long as the other comes on: a lower robot meeting
+a stream of them is swept along in front of the stream, metres past where it meant to cross.
 """
 
 from __future__ import annotations
@@ -27,7 +34,7 @@ import numpy as np
 
 from qpcoord.agents.protocol import Neighbour, Surroundings
 from qpcoord.chords.chord import Chord
-from qpcoord.geometry import Array, closest_on_segments, norms
+from qpcoord.geometry import EPS_LENGTH_M, Array, closest_on_segments, norms
 from qpcoord.world.obstacles import ObstacleField
 from qpcoord.world.obstacles3d import ObstacleField3D
 
@@ -40,9 +47,10 @@ def arc_lengths_ahead(chords: Array, pursued: Array) -> Array:
     return np.maximum(s - s[np.arange(chords.shape[0]), pursued - 1][:, None], 0.0)
 
 
-def points_ahead_on_chords(chords: Array, pursued: Array, s_m: Array) -> Array:
+def points_ahead_on_chords(chords: Array, pursued: Array, s_m: Array) -> tuple[Array, Array]:
     """The point of chord ``k`` at arc length ``s_m[:, k]`` (M, K) from the way pose before the
-    one it pursues, its last way pose beyond its end: (M, K, 2).
+    one it pursues, its last way pose beyond its end: (M, K, 2); and the unit direction of the
+    chord's leg there, zero beyond its end (the robot is at its goal): (M, K, 2).
 
     :func:`qpcoord.geometry.points_at_arc_lengths` does this for one polyline; an update takes
     every robot it is handed at once, and a loop over them costs more than the arithmetic.
@@ -56,8 +64,12 @@ def points_ahead_on_chords(chords: Array, pursued: Array, s_m: Array) -> Array:
     k = np.arange(chords.shape[0])[None]
     s_lo, s_hi = along[k, lo], along[k, hi]
     t = (s_m - s_lo) / np.where(beyond, 1.0, s_hi - s_lo)
-    inside = chords[k, lo] + t[..., None] * (chords[k, hi] - chords[k, lo])
-    return np.asarray(np.where(beyond[..., None], chords[k, -1], inside))
+    leg = chords[k, hi] - chords[k, lo]
+    inside = chords[k, lo] + t[..., None] * leg
+    length = norms(leg, keepdims=True)
+    moving = ~beyond[..., None] & (length > EPS_LENGTH_M)
+    heading = np.where(moving, leg / np.where(moving, length, 1.0), 0.0)
+    return np.asarray(np.where(beyond[..., None], chords[k, -1], inside)), heading
 
 
 def padded_chords(chords: Sequence[Array]) -> Array:
@@ -72,8 +84,11 @@ def padded_chords(chords: Sequence[Array]) -> Array:
     return out
 
 
-def all_predicted_centres(me: Chord, speed_mps: float, others: Sequence[Neighbour]) -> Array:
-    """Where each other robot will be when I reach each of my interior way poses: (M, K, 2).
+def all_predicted_centres(
+    me: Chord, speed_mps: float, others: Sequence[Neighbour]
+) -> tuple[Array, Array]:
+    """Where each other robot will be when I reach each of my interior way poses, and its
+    heading then (zero at its goal): (M, K, 2) each.
 
     All chords are taken as travelled at top speed from the way pose before the pursued one: my
     way pose at arc length ``s`` is reached at ``s / v``, when robot ``k`` is at arc length
@@ -121,17 +136,19 @@ def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
         # A robot whose matched centres all stay beyond the range, however far this sampling
         # time's updates move the way poses, exerts no force on them: it is left out (so the
         # field is the same whichever superset of robots the spatial index hands over).
-        moving = all_predicted_centres(chord, speed_mps, robots)
+        moving, headings = all_predicted_centres(chord, speed_mps, robots)
         keep = within_reach(chord.poses[1:-1], radius_m, moving, radii,
                             near.d_r_m + near.travel_m)  # fmt: skip
         robots, moving = tuple(n for n, k in zip(robots, keep, strict=True) if k), moving[:, keep]
-        radii = radii[keep]
+        radii, headings = radii[keep], headings[:, keep]
     present = np.array([n.position for n in robots], float).reshape(-1, 2)
+    disc_headings = None
     if moving is not None and robots:
         fixed = np.broadcast_to(
             world.circle_centres, (moving.shape[0], *world.circle_centres.shape)
         )
         centres = np.concatenate([moving, fixed], axis=1)
+        disc_headings = np.concatenate([headings, np.zeros(fixed.shape)], axis=1)
     else:
         centres = np.concatenate([present, world.circle_centres])
     gaps = np.linalg.norm(present - goal, axis=1) - radius_m - radii
@@ -139,6 +156,7 @@ def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
         gaps = np.minimum(gaps, route_gaps(route, present, radius_m, radii))
     return ObstacleField(
         disc_centres=centres,
+        disc_headings=disc_headings,
         disc_radii_m=np.concatenate([radii, world.circle_radii_m]),
         polygons=world.polygons,
         bounds=world.bounds,

@@ -110,7 +110,7 @@ def net_force(chord: Chord, field: ObstacleField, params: ChordParams) -> Array:
     interior = chord.poses[1:-1]
     force = elastic_force(chord.poses, params.k_c)
     if field.count:
-        d, n = field.clearance(interior, params.radius_m)
+        d, n = field.clearance(interior, params.radius_m, repulsion=True)
         force = force + repulsive_force(d, n, params.k_r, field.ranges(params.d_r_m))
     return np.where(chord.movable()[1:-1, None], force, 0.0)
 

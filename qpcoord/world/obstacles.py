@@ -1,10 +1,22 @@
-"""What one robot must avoid during one chord update: discs (robots, circles), polygons, walls.
+r"""What one robot must avoid during one chord update: discs (robots, circles), polygons, walls.
 
 The clearance ``d`` of a control point of radius ``r`` from an obstacle is the distance between
 their shapes -- configuration-space augmentation, the paper's "shape of other robots is augmented
 to compensate for the point approximation" (Sect. 2.2): for a disc of radius ``R`` at ``c``,
 ``d = |p - c| - r - R``. The unit normal ``n`` points from the obstacle's closest point to the
 control point, so that moving along ``n`` increases ``d`` (``n = grad_p d``).
+
+Eq. 3 pushes along ``n``, except away from a moving disc (a robot predicted along its chord)
+that a way pose lies ahead of: with ``h`` the disc's heading at the matched time and
+``c = n . h > 0``, it pushes along
+
+.. math::
+
+    n' = \frac{n - c\,h}{|n - c\,h|}
+
+-- sideways, out of the disc's way, by the same magnitude ``k_r (d_r - d)``; dead ahead
+(``n - c h = 0``) to the disc's right, ``(h_y, -h_x)``. Behind or beside a moving disc, and
+from anything that stands, ``n' = n``.
 """
 
 from __future__ import annotations
@@ -13,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from qpcoord.geometry import Array, norms, polygon_distance, unit, unit_given
+from qpcoord.geometry import EPS_LENGTH_M, Array, norms, polygon_distance, unit, unit_given
 
 #: The walls' order in :meth:`ObstacleField.clearance`: left, bottom, right, top; the coordinate
 #: each one bounds, its sign in the clearance, and its inward normal.
@@ -29,6 +41,8 @@ class ObstacleField:
     Attributes:
         disc_centres: (K, 2) fixed disc centres, or (N, K, 2) one set per way pose (a moving
             robot's predicted poses matched to the chord's way poses).
+        disc_headings: (N, K, 2) the unit heading of each disc at the matched time (zero for
+            one that stands), or ``None``: every disc stands (see the module docstring).
         disc_radii_m: (K,) disc radii.
         polygons: static polygons, each (V, 2).
         bounds: ``(xmin, ymin, xmax, ymax)`` walls the robot must stay inside, or ``None``.
@@ -41,6 +55,7 @@ class ObstacleField:
     polygons: tuple[Array, ...] = ()
     bounds: Array | None = None
     ranges_m: Array | None = None
+    disc_headings: Array | None = None
 
     def ranges(self, d_r_m: float) -> Array:
         """The repulsion range of every obstacle: (K,)."""
@@ -51,8 +66,11 @@ class ObstacleField:
         walls = 4 if self.bounds is not None else 0
         return int(self.disc_radii_m.shape[0]) + len(self.polygons) + walls
 
-    def clearance(self, points: Array, radius_m: float) -> tuple[Array, Array]:
-        """Clearances ``d`` (N, K) and unit normals ``n`` (N, K, 2) of ``points`` (N, 2).
+    def clearance(
+        self, points: Array, radius_m: float, *, repulsion: bool = False
+    ) -> tuple[Array, Array]:
+        """Clearances ``d`` (N, K) and unit normals ``n`` (N, K, 2) of ``points`` (N, 2);
+        ``repulsion``: the directions Eq. 3 pushes along instead (``n'``, module docstring).
 
         Per-way-pose disc centres (N, K, 2) must have N equal to ``points.shape[0]``.
         """
@@ -66,7 +84,10 @@ class ObstacleField:
             rel = points[:, None, :] - centres
             dist = norms(rel, keepdims=True)
             ds.append(dist[..., 0] - radius_m - self.disc_radii_m[None])
-            ns.append(unit_given(rel, dist))
+            normal = unit_given(rel, dist)
+            if repulsion and self.disc_headings is not None:
+                normal = aside(normal, self.disc_headings)
+            ns.append(normal)
         for vertices in self.polygons:
             d, closest = polygon_distance(points, vertices)
             away = unit(points - closest)
@@ -84,3 +105,16 @@ class ObstacleField:
         if not ds:
             return np.zeros((n_pts, 0)), np.zeros((n_pts, 0, 2))
         return np.concatenate(ds, axis=1), np.concatenate(ns, axis=1)
+
+
+def aside(normal: Array, heading: Array) -> Array:
+    """The directions Eq. 3 pushes along, given the normals ``n`` (..., 2) from moving discs
+    and their headings ``h`` (..., 2): ``n`` unless ``c = n . h > 0``, then ``n - c h``
+    normalised, or ``(h_y, -h_x)`` where that vanishes (see the module docstring)."""
+    c = np.einsum("...d,...d->...", normal, heading)[..., None]
+    ahead = c > 0.0
+    side = normal - c * heading
+    length = norms(side, keepdims=True)
+    right = np.stack([heading[..., 1], -heading[..., 0]], axis=-1)
+    turned = np.where(length > EPS_LENGTH_M, side / np.where(length > 0, length, 1.0), right)
+    return np.asarray(np.where(ahead, turned, normal))

@@ -1,14 +1,20 @@
-"""The fields a chord update sees: ranges toward parked robots, predicted way poses."""
+"""The fields a chord update sees: ranges toward parked robots, predicted way poses, and the
+direction Eq. 3 pushes away from robots that come on."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from qpcoord import parse_scenario, solve
 from qpcoord.agents.fields import all_predicted_centres, planar_field
 from qpcoord.agents.protocol import Neighbour
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.geometry import Array
+from qpcoord.scenario.schema import Scenario
+from qpcoord.world import obstacles
 from tests.agents.fakes import neighbour, surroundings
+from tests.conftest import scenario_dict
 
 
 def test_a_parked_robot_repels_only_within_the_gap_its_goal_leaves() -> None:
@@ -79,9 +85,58 @@ def test_all_predicted_centres_stack_the_ones_of_each_robot() -> None:
     others = [Neighbour(c[0], 0.3, 1.0, False, c, k + 1, 0.5 + k) for k, c in
               enumerate([rng.normal(size=(8, 2)), rng.normal(size=(5, 2))])]  # fmt: skip
     expected = np.stack([predicted_centres(me, 0.8, o) for o in others], axis=1)
-    np.testing.assert_array_equal(all_predicted_centres(me, 0.8, others), expected)
+    np.testing.assert_array_equal(all_predicted_centres(me, 0.8, others)[0], expected)
 
 
 def predicted_centres(me: Chord, speed_mps: float, other: Neighbour) -> Array:
     """The matched centres of one robot: (M, 2)."""
-    return all_predicted_centres(me, speed_mps, [other])[:, 0]
+    return all_predicted_centres(me, speed_mps, [other])[0][:, 0]
+
+
+def test_a_predicted_robot_heads_along_its_chord_and_stands_at_its_goal() -> None:
+    """The robot of the matching test heads +y while it drives, and has no heading once its
+    chord is behind it; the field carries those headings for it, none for a static disc."""
+    me = Chord.straight(np.zeros(2), np.array([5.0, 0.0]), 4, Modification.FIRST)
+    other_chord = 0.25 * np.arange(12, dtype=float)[:, None] * np.array([[0.0, 1.0]])
+    other = Neighbour(other_chord[0], 0.3, 1.0, False, other_chord, 5, 0.5)
+    _, headings = all_predicted_centres(me, 1.0, [other])
+    np.testing.assert_array_equal(headings[:, 0], [[0.0, 1.0]] * 3 + [[0.0, 0.0]])
+    near = surroundings(other, repulsion="predicted")
+    field = planar_field(near, me, me.goal, 0.3, 1.0, np.zeros(4))
+    assert field.disc_headings is not None
+    assert field.disc_headings.shape == (4, field.disc_radii_m.shape[0], 2)
+    np.testing.assert_array_equal(field.disc_headings[:, 0], headings[:, 0])
+    np.testing.assert_array_equal(field.disc_headings[:, 1:], 0.0)  # static discs stand
+
+
+def stream_crossing() -> Scenario:
+    """Four higher-priority Xaviers in lanes 1 m apart driving east, and a fifth, lowest,
+    driving north across all four lanes at x = 0; predicted repulsion."""
+    robots = [
+        {"name": f"h{k}", "model": "xavier", "priority": k + 1,
+         "start": [-4.2, k - 1.5, 0.0], "goal": [4.2, k - 1.5, 0.0]}
+        for k in range(4)
+    ] + [{"name": "low", "model": "xavier", "priority": 5,
+          "start": [0.0, -4.2, 1.5708], "goal": [0.0, 4.2, 1.5708]}]  # fmt: skip
+    data = scenario_dict(
+        name="stream", time={"dt": 0.1, "limit": 40.0}, robots=robots,
+        method={"repulsion": "predicted"},
+    )  # fmt: skip
+    return parse_scenario(data)
+
+
+@pytest.mark.parametrize("update", ["force", "qp"])
+def test_a_robot_crossing_a_stream_is_not_swept_along_in_front_of_it(
+    update: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Pushed aside by the robots it lies ahead of, the lowest robot crosses the stream within
+    2.5 m of its line, and everyone arrives without contact. Pushed straight away from them
+    instead (Eq. 3 along the gradient), it is swept along ahead of the stream, more than 4 m
+    east (measured 4.4-4.7 m; with qp it has not arrived after 40 s)."""
+    result = solve(stream_crossing(), update)
+    assert result.metrics.success and result.metrics.collisions == 0
+    assert np.abs(result.trajectory("low")[:, 0]).max() < 2.5
+    if update == "qp":
+        monkeypatch.setattr(obstacles, "aside", lambda normal, heading: normal)
+        swept = solve(stream_crossing(), update)
+        assert np.abs(swept.trajectory("low")[:, 0]).max() > 4.0

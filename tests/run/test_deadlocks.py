@@ -99,13 +99,14 @@ def test_a_blocked_way_falls_back_to_the_narrow_detour() -> None:
     assert np.abs(mover.chord.poses[:, 1]).max() < 0.2  # through the gap at y = 0
 
 
-def test_robots_pushed_out_of_a_corridor_get_back_in() -> None:
-    """Four robots swap ends of a corridor in two lanes (the generated family, Xavier): the
-    higher pair drives through and parks; the lower pair, pushed out past the corridor's end,
-    is held in a pocket between a parked robot and the corridor's wall until a reroute lays
-    its chord anew with ranges that let it through. Without deadlock resolution it stays."""
-    s = generated("corridor", 4, 0, model="xavier")
+def test_a_robot_held_in_a_corridor_gets_through_after_a_reroute() -> None:
+    """Five robots swap ends of a corridor in two lanes (the generated family, Xavier). Without
+    deadlock resolution one of them is held short of its goal for good (4 of 5 arrive); with
+    it, a reroute lays its chord anew and everyone arrives without contact."""
+    s = generated("corridor", 5, 0, model="xavier")
     paper = s.model_copy(update={"method": s.method.model_copy(update={"deadlock_window": 0.0})})
-    assert not solve(paper, "qp").metrics.success
+    held = solve(paper, "qp")
+    assert not held.metrics.success and held.metrics.collisions == 0
     freed = solve(s, "qp")
     assert freed.metrics.success and freed.metrics.collisions == 0
+    assert freed.deadlocks_resolved is not None and freed.deadlocks_resolved.sum() >= 1

@@ -54,10 +54,20 @@ def test_qp_step_is_the_force_step_to_first_order(coupling: str) -> None:
     assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.1)
 
 
-def test_soft_repulsion_gradient_is_eq3_at_the_linearisation_point() -> None:
+HEADINGS = {
+    "standing": None,
+    # The first disc drives south at the chord, which lies ahead of it: pushed aside.
+    "moving": np.tile([[0.0, -1.0], [0.0, 0.0]], (6, 1, 1)),
+}
+
+
+@pytest.mark.parametrize("headings", sorted(HEADINGS))
+def test_soft_repulsion_gradient_is_eq3_at_the_linearisation_point(headings: str) -> None:
     chord = bent_chord(6, amp=0.0)
     field = ObstacleField(
-        disc_centres=np.array([[2.0, 0.9], [3.6, -1.0]]), disc_radii_m=np.array([0.3, 0.25])
+        disc_centres=np.array([[2.0, 0.9], [3.6, -1.0]]),
+        disc_radii_m=np.array([0.3, 0.25]),
+        disc_headings=HEADINGS[headings],
     )
     qp = ChordQp(6, PARAMS, QpSettings())
     data = qp.build(chord, field)
@@ -74,9 +84,11 @@ def test_soft_repulsion_gradient_is_eq3_at_the_linearisation_point() -> None:
     grad = np.array(
         [(slack_penalty(h * e) - slack_penalty(-h * e)) / (2 * h) for e in np.eye(qp.n_delta)]
     )
-    d, n = field.clearance(chord.poses[1:-1], PARAMS.radius_m)
+    d, n = field.clearance(chord.poses[1:-1], PARAMS.radius_m, repulsion=True)
     rf = repulsive_force(d, n, PARAMS.k_r, PARAMS.d_r_m)
     assert np.abs(rf).max() > 0.5  # the obstacles are in range
+    if headings == "moving":  # the rule is at work: some push is not along the gradient
+        assert not np.allclose(n, field.clearance(chord.poses[1:-1], PARAMS.radius_m)[1])
     np.testing.assert_allclose(grad, -rf.ravel(), atol=1e-6)
     np.testing.assert_allclose(data.q[: qp.n_delta], -elastic_force(chord.poses, 1.0).ravel())
 
@@ -98,7 +110,10 @@ FIXED_POINT_CASES = {
     "M5 two discs": (5, (3.0, 0.0), [[1.0, -0.9], [2.0, 0.9]], [0.3, 0.3]),
     "M8 three discs": (8, (4.0, 0.0), [[1.0, -0.9], [2.0, 0.9], [3.0, -0.9]], [0.3, 0.3, 0.3]),
     "M6 large disc": (6, (3.0, 0.0), [[1.5, -2.0]], [1.5]),
+    # A disc heading north-west at the chord, which lies ahead of it: Eq. 3 pushes aside.
+    "M4 moving disc": (4, (3.0, 0.0), [[1.6, -0.9]], [0.3]),
 }
+FIXED_POINT_HEADINGS = {"M4 moving disc": [-0.6, 0.8]}
 
 
 def relax(
@@ -125,8 +140,11 @@ def test_force_and_qp_share_their_fixed_points(case: str) -> None:
     ``qpcoord.updates.qp.chord_qp``). Where the equilibrium is isolated (M = 1) they meet.
     """
     M, goal, centres, radii = FIXED_POINT_CASES[case]
+    heading = FIXED_POINT_HEADINGS.get(case)
     field = ObstacleField(
-        disc_centres=np.array(centres, float), disc_radii_m=np.array(radii, float)
+        disc_centres=np.array(centres, float),
+        disc_radii_m=np.array(radii, float),
+        disc_headings=None if heading is None else np.tile(heading, (M, len(radii), 1)),
     )
     by_force = bent_chord(M, goal=goal)
     by_qp = bent_chord(M, goal=goal)

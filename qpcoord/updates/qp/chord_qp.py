@@ -206,13 +206,15 @@ class ChordQpData:
 @dataclass(frozen=True)
 class Linearisation:
     """What one iteration's QP is built from: the chord ``points`` (N, 2), Eq. 2's ``ef``
-    (M, 2), every pair's clearance, normal (flat, pair ``j K + k``) and ``gap = d_r - d``, the
-    moving way poses (a mask), the pattern, and whether the chord is at rest."""
+    (M, 2), every pair's clearance, the direction Eq. 3 pushes it along and its normal (the
+    clearance's gradient, for the hard clearance; flat, pair ``j K + k``) and ``gap = d_r - d``,
+    the moving way poses (a mask), the pattern, and whether the chord is at rest."""
 
     points: Array
     ef: Array
     clearances: Array
     normals: Array
+    hard_normals: Array
     gap: Array
     moving: Array
     pattern: QpPattern
@@ -316,9 +318,13 @@ class ChordQp:
         M, K = self.M, field.count
         ef = elastic_force(chord.poses, p.k_c)
         if K:
-            d, n = field.clearance(chord.poses[1:-1], p.radius_m)
+            d, n = field.clearance(chord.poses[1:-1], p.radius_m, repulsion=True)
         else:
             d, n = np.zeros((M, 0)), np.zeros((M, 0, 2))
+        # The hard clearance is linearised along the gradient, not Eq. 3's direction.
+        hard = n
+        if K and s.d_safe_m is not None and field.disc_headings is not None:
+            hard = field.clearance(chord.poses[1:-1], p.radius_m)[1]
         gap = (field.ranges(p.d_r_m)[None, :] - d).ravel() if K else np.zeros(0)
         active = np.flatnonzero(gap > 0)
         pattern = self.pattern(K, active)
@@ -330,8 +336,9 @@ class ChordQp:
         if s.d_safe_m is not None:
             rest = rest and bool(np.all(d.ravel()[active] >= s.d_safe_m))
         return Linearisation(
-            chord.poses, ef, d.ravel(), n.reshape(-1, 2), gap, moving, pattern, rest
-        )
+            chord.poses, ef, d.ravel(), n.reshape(-1, 2), hard.reshape(-1, 2), gap, moving,
+            pattern, rest,
+        )  # fmt: skip
 
     def build(self, chord: Chord, field: ObstacleField) -> ChordQpData:
         """The QP of one iteration at the present chord."""
@@ -349,7 +356,7 @@ class ChordQp:
         lower = [-box, np.zeros(ns), np.where(in_range, at.gap[pairs], -np.inf)]
         upper = [box, np.full(ns, np.inf), np.full(ns, np.inf)]
         if s.d_safe_m is not None:
-            values.append(normals.ravel())
+            values.append(at.hard_normals[pairs].ravel())
             lower.append(np.where(in_range, s.d_safe_m - at.clearances[pairs], -np.inf))
             upper.append(np.full(ns, np.inf))
         return ChordQpData(

@@ -1,0 +1,66 @@
+"""Eq. 3's direction away from moving discs: aside, out of their way, not ahead of them."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from qpcoord.world.obstacles import ObstacleField, aside
+
+EAST = np.array([1.0, 0.0])
+
+
+def moving_disc(heading: np.ndarray, points: int) -> ObstacleField:
+    """A disc of radius 0.3 at the origin, matched to every one of ``points`` way poses, with
+    ``heading`` at the matched time."""
+    return ObstacleField(
+        disc_centres=np.zeros((points, 1, 2)),
+        disc_radii_m=np.array([0.3]),
+        disc_headings=np.tile(heading, (points, 1, 1)),
+    )
+
+
+def test_a_way_pose_ahead_of_a_moving_disc_is_pushed_aside_by_the_same_amount() -> None:
+    """Ahead (and left) of a disc heading east: pushed north, the component along the disc's
+    heading removed; behind it or beside it: straight away, as Eq. 3; the clearances are the
+    same either way."""
+    points = np.array([[0.5, 0.2], [-0.5, 0.2], [0.0, 0.6], [0.5, -0.2]])
+    field = moving_disc(EAST, 4)
+    d, n = field.clearance(points, 0.2)
+    d_rep, push = field.clearance(points, 0.2, repulsion=True)
+    np.testing.assert_array_equal(d_rep, d)
+    np.testing.assert_allclose(push[:, 0], [[0.0, 1.0], n[1, 0], n[2, 0], [0.0, -1.0]])
+    np.testing.assert_allclose(np.linalg.norm(push, axis=-1), 1.0)
+
+
+def test_dead_ahead_of_a_moving_disc_is_pushed_to_its_right() -> None:
+    field = moving_disc(EAST, 1)
+    _, push = field.clearance(np.array([[0.8, 0.0]]), 0.2, repulsion=True)
+    np.testing.assert_allclose(push[0, 0], [0.0, -1.0])
+
+
+def test_what_stands_repels_straight_away() -> None:
+    """A disc without a heading (at its goal, or static), or a field without headings."""
+    points = np.array([[0.5, 0.2], [0.8, 0.0]])
+    standing = moving_disc(np.zeros(2), 2)
+    _, n = standing.clearance(points, 0.2)
+    np.testing.assert_array_equal(standing.clearance(points, 0.2, repulsion=True)[1], n)
+    plain = ObstacleField(disc_centres=np.zeros((1, 2)), disc_radii_m=np.array([0.3]))
+    np.testing.assert_array_equal(plain.clearance(points, 0.2, repulsion=True)[1], n)
+
+
+def test_aside_keeps_the_side_of_the_normal_and_never_points_ahead() -> None:
+    """Over random normals and headings: unit length, no component along the heading once the
+    normal has one ahead, and equal to the normal where it does not."""
+    rng = np.random.default_rng(3)
+    n = rng.normal(size=(500, 2))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    h = rng.normal(size=(500, 2))
+    h /= np.linalg.norm(h, axis=1, keepdims=True)
+    out = aside(n, h)
+    np.testing.assert_allclose(np.linalg.norm(out, axis=1), 1.0)
+    ahead = np.sum(n * h, axis=1) > 0
+    np.testing.assert_allclose(np.sum(out[ahead] * h[ahead], axis=1), 0.0, atol=1e-12)
+    np.testing.assert_array_equal(out[~ahead], n[~ahead])
+    # The side kept is the normal's own.
+    side = np.sign(h[:, 0] * out[:, 1] - h[:, 1] * out[:, 0])
+    assert np.all(side[ahead] == np.sign(h[:, 0] * n[:, 1] - h[:, 1] * n[:, 0])[ahead])
