@@ -34,7 +34,7 @@ import numpy as np
 
 from qpcoord.agents.protocol import Neighbour, Surroundings
 from qpcoord.chords.chord import Chord
-from qpcoord.geometry import EPS_LENGTH_M, Array, closest_on_segments, norms
+from qpcoord.geometry import Array, closest_on_segments, norms, unit_given
 from qpcoord.world.obstacles import ObstacleField
 from qpcoord.world.obstacles3d import ObstacleField3D
 
@@ -49,8 +49,8 @@ def arc_lengths_ahead(chords: Array, pursued: Array) -> Array:
 
 def points_ahead_on_chords(chords: Array, pursued: Array, s_m: Array) -> tuple[Array, Array]:
     """The point of chord ``k`` at arc length ``s_m[:, k]`` (M, K) from the way pose before the
-    one it pursues, its last way pose beyond its end: (M, K, 2); and the unit direction of the
-    chord's leg there, zero beyond its end (the robot is at its goal): (M, K, 2).
+    one it pursues, its last way pose beyond its end: (M, K, 2); and the chord's leg there, zero
+    beyond its end (the robot is at its goal): (M, K, 2).
 
     :func:`qpcoord.geometry.points_at_arc_lengths` does this for one polyline; an update takes
     every robot it is handed at once, and a loop over them costs more than the arithmetic.
@@ -66,10 +66,8 @@ def points_ahead_on_chords(chords: Array, pursued: Array, s_m: Array) -> tuple[A
     t = (s_m - s_lo) / np.where(beyond, 1.0, s_hi - s_lo)
     leg = chords[k, hi] - chords[k, lo]
     inside = chords[k, lo] + t[..., None] * leg
-    length = norms(leg, keepdims=True)
-    moving = ~beyond[..., None] & (length > EPS_LENGTH_M)
-    heading = np.where(moving, leg / np.where(moving, length, 1.0), 0.0)
-    return np.asarray(np.where(beyond[..., None], chords[k, -1], inside)), heading
+    beyond = beyond[..., None]
+    return np.asarray(np.where(beyond, chords[k, -1], inside)), np.where(beyond, 0.0, leg)
 
 
 def padded_chords(chords: Sequence[Array]) -> Array:
@@ -87,8 +85,8 @@ def padded_chords(chords: Sequence[Array]) -> Array:
 def all_predicted_centres(
     me: Chord, speed_mps: float, others: Sequence[Neighbour]
 ) -> tuple[Array, Array]:
-    """Where each other robot will be when I reach each of my interior way poses, and its
-    heading then (zero at its goal): (M, K, 2) each.
+    """Where each other robot will be when I reach each of my interior way poses, and the leg
+    of its chord it is on then (zero at its goal): (M, K, 2) each.
 
     All chords are taken as travelled at top speed from the way pose before the pursued one: my
     way pose at arc length ``s`` is reached at ``s / v``, when robot ``k`` is at arc length
@@ -136,11 +134,12 @@ def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
         # A robot whose matched centres all stay beyond the range, however far this sampling
         # time's updates move the way poses, exerts no force on them: it is left out (so the
         # field is the same whichever superset of robots the spatial index hands over).
-        moving, headings = all_predicted_centres(chord, speed_mps, robots)
+        moving, legs = all_predicted_centres(chord, speed_mps, robots)
         keep = within_reach(chord.poses[1:-1], radius_m, moving, radii,
                             near.d_r_m + near.travel_m)  # fmt: skip
         robots, moving = tuple(n for n, k in zip(robots, keep, strict=True) if k), moving[:, keep]
-        radii, headings = radii[keep], headings[:, keep]
+        radii, legs = radii[keep], legs[:, keep]
+        headings = unit_given(legs, norms(legs, keepdims=True), np.zeros(2))  # zero at a goal
     present = np.array([n.position for n in robots], float).reshape(-1, 2)
     disc_headings = None
     if moving is not None and robots:
@@ -148,7 +147,9 @@ def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
             world.circle_centres, (moving.shape[0], *world.circle_centres.shape)
         )
         centres = np.concatenate([moving, fixed], axis=1)
-        disc_headings = np.concatenate([headings, np.zeros(fixed.shape)], axis=1)
+        disc_headings = (
+            np.concatenate([headings, np.zeros(fixed.shape)], axis=1) if fixed.size else headings
+        )
     else:
         centres = np.concatenate([present, world.circle_centres])
     gaps = np.linalg.norm(present - goal, axis=1) - radius_m - radii

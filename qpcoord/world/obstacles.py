@@ -110,11 +110,19 @@ class ObstacleField:
 def aside(normal: Array, heading: Array) -> Array:
     """The directions Eq. 3 pushes along, given the normals ``n`` (..., 2) from moving discs
     and their headings ``h`` (..., 2): ``n`` unless ``c = n . h > 0``, then ``n - c h``
-    normalised, or ``(h_y, -h_x)`` where that vanishes (see the module docstring)."""
-    c = np.einsum("...d,...d->...", normal, heading)[..., None]
+    normalised, or ``(h_y, -h_x)`` where that vanishes (see the module docstring). Written
+    out per coordinate: an update calls it on a few dozen normals at a time, where each numpy
+    call costs more than its arithmetic."""
+    nx, ny, hx, hy = normal[..., 0], normal[..., 1], heading[..., 0], heading[..., 1]
+    c = nx * hx + ny * hy
     ahead = c > 0.0
-    side = normal - c * heading
-    length = norms(side, keepdims=True)
-    right = np.stack([heading[..., 1], -heading[..., 0]], axis=-1)
-    turned = np.where(length > EPS_LENGTH_M, side / np.where(length > 0, length, 1.0), right)
-    return np.asarray(np.where(ahead, turned, normal))
+    if not ahead.any():
+        return normal
+    sx, sy = nx - c * hx, ny - c * hy
+    length = np.sqrt(sx * sx + sy * sy)
+    turn = length > EPS_LENGTH_M
+    inverse = 1.0 / np.where(turn, length, 1.0)
+    out = np.empty_like(normal)
+    out[..., 0] = np.where(ahead, np.where(turn, sx * inverse, hy), nx)
+    out[..., 1] = np.where(ahead, np.where(turn, sy * inverse, -hx), ny)
+    return out

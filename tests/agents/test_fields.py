@@ -99,13 +99,14 @@ def test_a_predicted_robot_heads_along_its_chord_and_stands_at_its_goal() -> Non
     me = Chord.straight(np.zeros(2), np.array([5.0, 0.0]), 4, Modification.FIRST)
     other_chord = 0.25 * np.arange(12, dtype=float)[:, None] * np.array([[0.0, 1.0]])
     other = Neighbour(other_chord[0], 0.3, 1.0, False, other_chord, 5, 0.5)
-    _, headings = all_predicted_centres(me, 1.0, [other])
-    np.testing.assert_array_equal(headings[:, 0], [[0.0, 1.0]] * 3 + [[0.0, 0.0]])
+    _, legs = all_predicted_centres(me, 1.0, [other])
+    np.testing.assert_array_equal(legs[:, 0], [[0.0, 0.25]] * 3 + [[0.0, 0.0]])
+    headings = np.array([[0.0, 1.0]] * 3 + [[0.0, 0.0]])
     near = surroundings(other, repulsion="predicted")
     field = planar_field(near, me, me.goal, 0.3, 1.0, np.zeros(4))
     assert field.disc_headings is not None
     assert field.disc_headings.shape == (4, field.disc_radii_m.shape[0], 2)
-    np.testing.assert_array_equal(field.disc_headings[:, 0], headings[:, 0])
+    np.testing.assert_array_equal(field.disc_headings[:, 0], headings)
     np.testing.assert_array_equal(field.disc_headings[:, 1:], 0.0)  # static discs stand
 
 
