@@ -263,18 +263,23 @@ class LevelPlanner:
         and the rescuer are built when first needed."""
         s = self.settings
         self._hard = self._nlp(soft=False)
-        if s.nlp_solver == "fatrop":
-            equality = [lo == hi for lo, hi in zip(self._hard.lbg, self._hard.ubg, strict=True)]
-            warm, cold = (fatrop_options(s, equality, warm=w_) for w_ in (True, False))
-        else:
-            warm, cold = (ipopt_options(s, warm=w_) for w_ in (True, False))
-        self._warm = ca.nlpsol("level_warm", s.nlp_solver, self._hard.problem, warm)
-        self._cold = ca.nlpsol("level", s.nlp_solver, self._hard.problem, cold)
+        self._warm = ca.nlpsol("level_warm", s.nlp_solver, self._hard.problem,
+                               self._options(self._hard, warm=True))  # fmt: skip
+        self._cold = ca.nlpsol("level", s.nlp_solver, self._hard.problem,
+                               self._options(self._hard, warm=False))  # fmt: skip
         self._soft: _Nlp | None = None
         self._relaxer: Any = None
         self._rescuer: Any = None
         self._shift_maps: dict[tuple[str, int], Array] = {}
         self._duals: tuple[Array, Array] | None = None
+
+    def _options(self, nlp: _Nlp, *, warm: bool) -> dict[str, Any]:
+        """The level's solver's options for ``nlp`` (Fatrop needs to know its equality rows)."""
+        s = self.settings
+        if s.nlp_solver == "fatrop":
+            equality = [lo == hi for lo, hi in zip(nlp.lbg, nlp.ubg, strict=True)]
+            return fatrop_options(s, equality, warm=warm)
+        return ipopt_options(s, warm=warm)
 
     def _nlp(self, *, soft: bool) -> _Nlp:
         """The level's NLP; ``soft``: every clearance row of base ``i`` at knot ``k`` relaxed by
@@ -316,7 +321,7 @@ class LevelPlanner:
             ubg.extend([hi] * n)
             g_keys.extend((group, knot, pos) for pos in range(n))
 
-        def relaxed(gap: Any, k: int, *bases: int) -> Any:
+        def with_slacks(gap: Any, k: int, *bases: int) -> Any:
             """A clearance row ``gap >= 0`` of ``bases`` at knot ``k``, with their slacks."""
             return gap + sum(L[k][i] for i in bases) if soft else gap
 
@@ -334,13 +339,13 @@ class LevelPlanner:
                     for j in range(K):
                         d = p - obs[j][:, k]
                         gap = ca.dot(d, d) - (r + obs_r[j] + disc_m[i, j]) ** 2
-                        add(relaxed(gap, k, i), 0.0, ca.inf, ("obs", i, j), k)
+                        add(with_slacks(gap, k, i), 0.0, ca.inf, ("obs", i, j), k)
                     for e in range(E):
                         a, ab = edges[e][:2], edges[e][2:] - edges[e][:2]
                         t = ca.fmin(ca.fmax(ca.dot(p - a, ab) / (ca.dot(ab, ab) + 1e-12), 0.0), 1.0)
                         d = p - (a + t * ab)
                         gap = ca.dot(d, d) - (r + edge_m[i, e]) ** 2
-                        add(relaxed(gap, k, i), 0.0, ca.inf, ("edge", i, e), k)
+                        add(with_slacks(gap, k, i), 0.0, ca.inf, ("edge", i, e), k)
                     cost += s.w_ref * ca.sumsqr(p - ref[i][:, k])
                     if soft:
                         cost += SLACK_WEIGHT * (L[k][i] + L[k][i] ** 2)
@@ -348,7 +353,8 @@ class LevelPlanner:
                     for j in range(i + 1, R):
                         rr = self.models[i].radius_m + self.models[j].radius_m + pair_m[i, j]
                         d = S[k][:2, i] - S[k][:2, j]
-                        add(relaxed(ca.dot(d, d) - rr**2, k, i, j), 0.0, ca.inf, ("pair", i, j), k)
+                        gap = ca.dot(d, d) - rr**2
+                        add(with_slacks(gap, k, i, j), 0.0, ca.inf, ("pair", i, j), k)
             if k < N:
                 for i, m in enumerate(self.models):
                     u, du = U[k][:, i], U[k][:, i] - S[k][3:, i]
@@ -401,18 +407,18 @@ class LevelPlanner:
         solver on the relaxed NLP, and (with Fatrop) ``rescue``, IPOPT on it -- built on first
         use: most levels never need them."""
         if attempt == "relaxed" and self._relaxer is None:
-            soft, s = self._relaxed(), self.settings
-            if s.nlp_solver == "fatrop":
-                equality = [lo == hi for lo, hi in zip(soft.lbg, soft.ubg, strict=True)]
-                options = fatrop_options(s, equality, warm=False)
-            else:
-                options = ipopt_options(s, warm=False)
-            self._relaxer = ca.nlpsol("level_relaxed", s.nlp_solver, soft.problem, options)
+            soft = self._relaxed()
+            options = self._options(soft, warm=False)
+            self._relaxer = ca.nlpsol("level_relaxed", self.settings.nlp_solver, soft.problem,
+                                      options)  # fmt: skip
         if attempt == "rescue" and self._rescuer is None:
             options = ipopt_options(self.settings, warm=False)
             self._rescuer = ca.nlpsol("level_ipopt", "ipopt", self._relaxed().problem, options)
-        solvers = {"warm": self._warm, "cold": self._cold}
-        return solvers.get(attempt) or {"relaxed": self._relaxer, "rescue": self._rescuer}[attempt]
+        solvers = {
+            "warm": self._warm, "cold": self._cold, "relaxed": self._relaxer,
+            "rescue": self._rescuer,
+        }  # fmt: skip
+        return solvers[attempt]
 
     def _relaxed(self) -> _Nlp:
         """The relaxed NLP, built on first use."""
