@@ -93,6 +93,32 @@ def test_soft_repulsion_gradient_is_eq3_at_the_linearisation_point(headings: str
     np.testing.assert_allclose(data.q[: qp.n_delta], -elastic_force(chord.poses, 1.0).ravel())
 
 
+def test_the_hard_clearance_is_linearised_along_the_gradient_not_eq3s_direction() -> None:
+    """With a moving disc the soft rows push aside (Eq. 3's direction), while the hard rows
+    ``n^T delta >= d_safe - d`` keep the clearance's gradient: along it, their first-order
+    change of the clearance is exact."""
+    chord = bent_chord(6, amp=0.0)
+    field = ObstacleField(
+        disc_centres=np.array([[2.0, 0.9], [3.6, -1.0]]),
+        disc_radii_m=np.array([0.3, 0.25]),
+        disc_headings=HEADINGS["moving"],
+    )
+    qp = ChordQp(6, PARAMS, QpSettings(d_safe_m=0.05))
+    data = qp.build(chord, field)
+    A = qp.matrices(data)[1].toarray()
+    n, ns = data.pattern.n, data.pattern.n_slack
+    pairs = data.pattern.pairs
+    j = pairs // data.pattern.obstacles  # pair j K + k
+    _, gradient = field.clearance(chord.poses[1:-1], PARAMS.radius_m)
+    _, push = field.clearance(chord.poses[1:-1], PARAMS.radius_m, repulsion=True)
+    soft, hard = A[n : n + ns], A[n + ns : n + 2 * ns]
+    for row, (pair, way_pose) in enumerate(zip(pairs, j, strict=True)):
+        cols = slice(2 * way_pose, 2 * way_pose + 2)
+        np.testing.assert_allclose(soft[row, cols], push.reshape(-1, 2)[pair])
+        np.testing.assert_allclose(hard[row, cols], gradient.reshape(-1, 2)[pair])
+    assert not np.allclose(soft[:, : qp.n_delta], hard[:, : qp.n_delta])
+
+
 def test_chord_hessian_is_positive_semidefinite() -> None:
     rng = np.random.default_rng(3)
     for _ in range(20):
