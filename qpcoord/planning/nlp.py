@@ -566,22 +566,24 @@ class LevelPlanner:
         def reference() -> list[tuple[Array, Array]]:  # made only if a cold attempt runs
             return self._reference_guess(states, refs)
 
-        # (attempt, its guess, its initial multipliers): warm from the shifted plan, cold from
-        # the references, then the relaxed NLP from the best of the two.
-        attempts: list[tuple[str, Callable[[], list[tuple[Array, Array]]], bool]] = []
-        if warm is not None:
-            attempts.append(("warm", lambda: warm, s.nlp_solver == "ipopt"))
-        attempts.append(("cold", reference, False))
-        attempts.append(("relaxed", (lambda: warm) if warm is not None else reference, False))
+        # (attempt, its guess, its initial multipliers): warm from the shifted plan (IPOPT also
+        # from the shifted multipliers), cold from the references, then the relaxed NLP from the
+        # shifted plan if there is one, else from the references.
+        Guess = Callable[[], list[tuple[Array, Array]]]
+        attempts: list[tuple[str, Guess, tuple[Array, Array] | None]] = []
+        if warm is not None and shift is not None:
+            duals = self._shifted_duals(shift) if s.nlp_solver == "ipopt" else None
+            attempts.append(("warm", lambda: warm, duals))
+        attempts.append(("cold", reference, None))
+        attempts.append(("relaxed", (lambda: warm) if warm is not None else reference, None))
         if s.nlp_solver != "ipopt":
-            attempts.append(("rescue", reference, False))
+            attempts.append(("rescue", reference, None))
         start = time.perf_counter()
         iterations, tried = 0, 0
         ok, status, sol, nlp = False, "", {}, self._hard
-        for attempt, guess, with_duals in attempts:
+        for attempt, guess, lam in attempts:
             solver, tried = self._solver(attempt), tried + 1
             nlp = self._hard if attempt in ("warm", "cold") else self._relaxed()
-            lam = self._shifted_duals(shift) if with_duals and shift is not None else None
             start_duals = {} if lam is None else {"lam_x0": lam[0], "lam_g0": lam[1]}
             x0 = np.clip(nlp.pack(guess(), controls), nlp.lbw, nlp.ubw)
             bounds = {"lbx": nlp.lbw, "ubx": nlp.ubw, "lbg": nlp.lbg, "ubg": nlp.ubg}
