@@ -11,6 +11,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
+#: Integer indices into an array, and a boolean mask over one.
+Index = NDArray[np.intp]
+Mask = NDArray[np.bool_]
 
 #: Below this length (m) a direction is considered undefined.
 EPS_LENGTH_M = 1e-12

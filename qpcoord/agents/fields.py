@@ -34,12 +34,12 @@ import numpy as np
 
 from qpcoord.agents.protocol import Neighbour, Surroundings
 from qpcoord.chords.chord import Chord
-from qpcoord.geometry import Array, closest_on_segments, norms, unit_given
+from qpcoord.geometry import Array, Index, Mask, closest_on_segments, norms, unit_given
 from qpcoord.world.obstacles import ObstacleField
 from qpcoord.world.obstacles3d import ObstacleField3D
 
 
-def arc_lengths_ahead(chords: Array, pursued: Array) -> Array:
+def arc_lengths_ahead(chords: Array, pursued: Index) -> Array:
     """Arc length along each chord of ``chords`` (K, P, 2) from the way pose before the one it
     pursues (``pursued``, (K,)), for every way pose; zero for that one and those before it."""
     legs = norms(np.diff(chords, axis=1))
@@ -47,7 +47,7 @@ def arc_lengths_ahead(chords: Array, pursued: Array) -> Array:
     return np.maximum(s - s[np.arange(chords.shape[0]), pursued - 1][:, None], 0.0)
 
 
-def points_ahead_on_chords(chords: Array, pursued: Array, s_m: Array) -> tuple[Array, Array]:
+def points_ahead_on_chords(chords: Array, pursued: Index, s_m: Array) -> tuple[Array, Array]:
     """The point of chord ``k`` at arc length ``s_m[:, k]`` (M, K) from the way pose before the
     one it pursues, its last way pose beyond its end: (M, K, 2); and the chord's leg there, zero
     beyond its end (the robot is at its goal): (M, K, 2).
@@ -106,7 +106,7 @@ def robot_ranges(robots: Sequence[Neighbour], d_r_m: float, gaps_m: Array) -> Ar
 
 
 def within_reach(points: Array, radius_m: float, centres: Array, radii_m: Array,
-                 reach_m: float) -> Array:  # fmt: skip
+                 reach_m: float) -> Mask:  # fmt: skip
     """Which robots (K,) have a matched centre ``centres`` (M, K, 2) whose clearance from its
     way pose ``points`` (M, 2) is below ``reach_m``."""
     d = norms(centres - points[:, None]) - radius_m - radii_m[None]

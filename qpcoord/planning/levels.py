@@ -176,7 +176,8 @@ def _plan_level(
         [
             np.linalg.norm(ref[-1] - r.path[-1]) <= goal_tolerance_m
             for ref, r in zip(refs, group, strict=True)
-        ]
+        ],
+        float,
     )
     # Goal headings continued from the present heading (the NLP's angle is unwrapped).
     headings = np.array(

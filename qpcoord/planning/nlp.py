@@ -81,7 +81,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from qpcoord.geometry import Array, closest_on_segments, norms
+from qpcoord.geometry import Array, Index, closest_on_segments, norms
 from qpcoord.motion.plan import Plan
 from qpcoord.planning.problem import Obstacles, PlannerSettings, bucket
 from qpcoord.planning.unicycle import rk4_step
@@ -179,10 +179,10 @@ class _Nlp:
     ubg: Array
     lbw: Array
     ubw: Array
-    at_state: list[Array]
-    at_previous: list[Array]
-    at_control: list[Array]
-    at_slack: list[Array]
+    at_state: list[Index]
+    at_previous: list[Index]
+    at_control: list[Index]
+    at_slack: list[Index]
     keys: dict[str, list[tuple[Any, int, int]]] = field(default_factory=dict)
 
     @classmethod
@@ -270,7 +270,7 @@ class LevelPlanner:
         self._soft: _Nlp | None = None
         self._relaxer: Any = None
         self._rescuer: Any = None
-        self._shift_maps: dict[tuple[str, int], Array] = {}
+        self._shift_maps: dict[tuple[str, int], Index] = {}
         self._duals: tuple[Array, Array] | None = None
 
     def _options(self, nlp: _Nlp, *, warm: bool) -> dict[str, Any]:
@@ -437,7 +437,7 @@ class LevelPlanner:
             self._previous = self._duals = None
             self._build()
 
-    def _shift_map(self, which: str, shift: int) -> Array:
+    def _shift_map(self, which: str, shift: int) -> Index:
         """Index of the row ``shift`` knots later in the same group (its last row if none)."""
         key = (which, shift)
         if key not in self._shift_maps:

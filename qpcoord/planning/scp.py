@@ -319,8 +319,8 @@ class _Rows:
             shape=(self.count, self.iterate.size + slacks.size),
         ).tocsc()
         A.eliminate_zeros()  # the box's rows and the linearised dynamics hold exact zeros
-        lo, up, keys = (np.concatenate(x) for x in (self.lo, self.up, self.keys))
-        return A, lo, up, keys, slacks
+        lo, up = np.concatenate(self.lo), np.concatenate(self.up)
+        return A, lo, up, np.concatenate(self.keys), slacks
 
 
 class _Session:

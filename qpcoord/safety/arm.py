@@ -46,7 +46,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from qpcoord.geometry import Array, wrap_angle
+from qpcoord.geometry import Array, Index, wrap_angle
 from qpcoord.motion.command import Command
 from qpcoord.safety.bodies import SafetyBody
 from qpcoord.world.obstacles3d import ObstacleField3D, cylinder_clearance
@@ -79,7 +79,7 @@ class ArmBody:
     """
 
     kinematics: Manipulator
-    points: Array
+    points: Index
     radii_m: Array
     levers: Array
     joints: Array

@@ -41,7 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from qpcoord.geometry import Array
+from qpcoord.geometry import Array, Index
 from qpcoord.motion.command import Command
 from qpcoord.safety.arm import (
     ArmTrajectory,
@@ -108,7 +108,7 @@ def with_trajectory(positions: Array, k: int, path: Array) -> Array:
 
 
 def candidate_pairs(positions: Array, stop_reach_m: Array, footprints_m: Array,
-                    margin_m: float) -> tuple[Array, Array]:  # fmt: skip
+                    margin_m: float) -> tuple[Index, Index]:  # fmt: skip
     """Pairs whose trajectories could come within the margin: each robot's (the candidate and
     the braking one, which stays within ``stop_reach_m``) lies in a disc around where it
     stands."""
@@ -122,7 +122,7 @@ def candidate_pairs(positions: Array, stop_reach_m: Array, footprints_m: Array,
     return i[near], j[near]
 
 
-def clearances(positions: Array, geometry: Geometry, i: Array, j: Array
+def clearances(positions: Array, geometry: Geometry, i: Index, j: Index
                ) -> tuple[Array, Array]:  # fmt: skip
     """Smallest continuous clearance along the trajectories ``positions`` (T, R, 2) of the
     pairs ``(i, j)`` (K,) and of every robot from the static world (R,)."""
@@ -131,7 +131,7 @@ def clearances(positions: Array, geometry: Geometry, i: Array, j: Array
     return pairs, static
 
 
-def arm_partners(arms: Sequence[int], i: Array, j: Array) -> tuple[Array, Array]:
+def arm_partners(arms: Sequence[int], i: Index, j: Index) -> tuple[Index, Index]:
     """Pairs ``(a, b)``: every manipulator ``a`` with each robot ``b`` it is a candidate pair of."""
     ai: list[int] = []
     aj: list[int] = []

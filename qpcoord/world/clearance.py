@@ -15,6 +15,7 @@ import numpy as np
 
 from qpcoord.geometry import (
     Array,
+    Index,
     min_norm_on_segment,
     point_in_polygon,
     polygon_distance,
@@ -54,7 +55,7 @@ def pair_clearance(positions: Array, radii_m: Array) -> Array:
     return np.asarray(gap)
 
 
-def listed_pair_clearance(positions: Array, radii_m: Array, i: Array, j: Array) -> Array:
+def listed_pair_clearance(positions: Array, radii_m: Array, i: Index, j: Index) -> Array:
     """Continuous clearance per interval of the listed pairs ``(i[k], j[k])``: (T-1, K)."""
     rel = positions[:, i] - positions[:, j]
     return np.asarray(min_norm_on_segment(rel[:-1], rel[1:]) - radii_m[i] - radii_m[j])
