@@ -1,0 +1,52 @@
+"""Robots arrive: generated scenes that no benchmark or results file holds, default settings.
+
+Every family (circle swaps, crossings, corridors, random), all Xaviers or mixed catalog robots
+(differential and skid-steer bases among them), 8 and 16 robots, seeds 1 and 2 (the benchmarks'
+family scenes are seed 0's), solved with each update's defaults (predicted repulsion, guidance,
+deadlock resolution, the safety layer): every robot reaches its goal, and no two robots and no
+robot and obstacle touch (the metrics code, in continuous time). One crossing runs by default;
+the rest with ``-m slow``.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from qpcoord import solve
+from qpcoord.scenario.generate import scenario as generated
+
+FAMILIES = ("circle", "crossing", "corridor", "random")
+MODELS = ("xavier", None)  # None: the generator's mix of catalog robots
+
+
+def arrive(family: str, robots: int, seed: int, model: str | None, update: str) -> None:
+    result = solve(generated(family, robots, seed, model=model), update)
+    m = result.metrics
+    missing = [r.name for r in result.robot_metrics if not r.reached]
+    where = f"{result.scenario.name} ({model or 'mixed'}) {update}"
+    assert m.collisions == 0 and m.min_clearance_m >= 0.0, f"{where}: {m.collisions} contacts"
+    assert m.success and not missing, f"{where}: {', '.join(missing)} did not arrive"
+
+
+def test_a_crossing_no_benchmark_uses_is_crossed_by_every_robot() -> None:
+    arrive("crossing", 8, 1, "xavier", "qp")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("seed", [1, 2])
+@pytest.mark.parametrize("robots", [8, 16])
+@pytest.mark.parametrize("family", FAMILIES)
+def test_every_robot_arrives_without_contact_with_the_qp_update(
+    family: str, robots: int, seed: int, model: str | None
+) -> None:
+    arrive(family, robots, seed, model, "qp")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("family", FAMILIES)
+def test_every_robot_arrives_without_contact_with_the_force_update(
+    family: str, model: str | None
+) -> None:
+    arrive(family, 8, 1, model, "force")
