@@ -172,6 +172,7 @@ def _plan_level(
     )
     states = np.array([[r.state.x_m, r.state.y_m, r.state.theta_rad] for r in group])
     controls = np.array([[r.state.v_mps, r.state.omega_radps] for r in group])
+    # 1.0 where the goal lies within the horizon: the NLP's parameter value for its heading.
     goal_in_reach = np.array(
         [
             np.linalg.norm(ref[-1] - r.path[-1]) <= goal_tolerance_m

@@ -10,6 +10,8 @@ the rest with ``-m slow``.
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 
 from qpcoord import solve
@@ -28,15 +30,15 @@ def arrive(family: str, robots: int, seed: int, model: str | None, update: str) 
     assert m.success and not missing, f"{where}: {', '.join(missing)} did not arrive"
 
 
-def test_a_crossing_no_benchmark_uses_is_crossed_by_every_robot() -> None:
-    arrive("crossing", 8, 1, "xavier", "qp")
+#: The case the default suite runs; the others are slow.
+DEFAULT = ("crossing", 8, 1, "xavier")
+QP_CASES = [
+    pytest.param(*case, marks=() if case == DEFAULT else pytest.mark.slow)
+    for case in itertools.product(FAMILIES, (8, 16), (1, 2), MODELS)
+]
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("model", MODELS)
-@pytest.mark.parametrize("seed", [1, 2])
-@pytest.mark.parametrize("robots", [8, 16])
-@pytest.mark.parametrize("family", FAMILIES)
+@pytest.mark.parametrize(("family", "robots", "seed", "model"), QP_CASES)
 def test_every_robot_arrives_without_contact_with_the_qp_update(
     family: str, robots: int, seed: int, model: str | None
 ) -> None:
