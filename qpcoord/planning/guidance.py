@@ -32,6 +32,8 @@ from qpcoord.world.static import StaticWorld
 QUAD_SEGMENTS = 4
 #: Clearance kept beyond the robot's radius (m).
 GUIDANCE_MARGIN_M = 0.1
+#: How much closer than it stands a path may pass an obstacle near one of its ends (m).
+CLEARANCE_SLACK_M = 1e-3
 #: Rounding tolerance of the free space (m).
 TOLERANCE_M = 1e-7
 
@@ -120,10 +122,26 @@ class Guidance:
         return np.array([nodes[k] for k in route])
 
     def _ends_region(self, start: Array, goal: Array) -> shapely.Geometry:
-        """Discs around the ends, less the obstacles grown by the radius alone."""
-        reach = self.margin_m + 1e-3
-        discs = unary_union([Point(start).buffer(reach * 4), Point(goal).buffer(reach * 4)])
-        return discs.difference(self._grown(0.0))
+        """Around each end within the margin, the points no closer to the obstacles (grown by
+        the radius) than the end itself: a path may leave or reach an end inside the margin,
+        but not pass closer than it stands. A robot in a gap narrower than the margin asks for
+        backs out of it rather than being sent through its neck."""
+        reach = 4 * (self.margin_m + 1e-3)
+        bare = self._grown(0.0)
+        regions = []
+        for end in (start, goal):
+            point = Point(end)
+            if self.free.covers(point):
+                continue
+            clearance = min(self.margin_m, float(bare.distance(point))) - CLEARANCE_SLACK_M
+            disc = point.buffer(reach)
+            # The obstacles within reach, grown by the end's clearance (clipped first: the
+            # clip's own edges grow no nearer to the end than ``reach``).
+            near = bare.intersection(point.buffer(reach + self.margin_m))
+            if clearance > 0.0:
+                near = near.buffer(clearance, quad_segs=QUAD_SEGMENTS)
+            regions.append(disc.difference(near))
+        return unary_union(regions) if regions else Polygon()
 
     def chord_poses(self, start: Array, goal: Array, way_poses: int) -> Array:
         """``way_poses`` interior way poses evenly spaced along the path, with its ends."""

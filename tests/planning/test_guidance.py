@@ -54,6 +54,23 @@ def test_through_the_gap_that_exists(half_gap: float, through: bool) -> None:
         assert np.abs(path[:, 1]).max() > half_gap + 0.6  # around a post
 
 
+@pytest.mark.parametrize("end", ["start", "goal"])
+def test_an_end_in_a_neck_is_left_the_way_it_was_entered(end: str) -> None:
+    """A robot standing just past a gap 2 cm wider than itself on each side (the margin asks
+    for 10 cm) is sent back out and around, not through the neck: the path comes no closer to
+    either post than the end stands; the same for a goal in the neck."""
+    half = R + 0.02
+    posts = ((0.0, half + 0.3, 0.3), (0.0, -half - 0.3, 0.3))
+    neck, far = np.array([0.15, 0.0]), np.array([-3.0, 0.0])
+    start, goal = (neck, far) if end == "start" else (far, neck)
+    path = Guidance(world(*posts), R).path(start, goal)
+    stands = float(np.linalg.norm(neck - np.array(posts[0][:2]))) - 0.3 - R
+    assert stands < GUIDANCE_MARGIN_M
+    for x, y, r in posts:
+        assert clearance(path, (x, y), r) >= stands - 2e-3
+    assert np.abs(path[:, 1]).max() > half + 0.6  # around a post
+
+
 def trap(guidance: bool, deadlock_window: float = 0.0) -> dict:
     posts = [[0.0, 0.0], [1.2, 1.0], [1.2, -1.0], [-1.2, 1.0], [-1.2, -1.0]]
     return scenario_dict(
