@@ -3,16 +3,7 @@
 **Detection.** A robot that has not settled is *stuck* when its distance to the goal has not
 dropped ``progress_m`` below its best so far for ``window_s``. Chords are local: robots of one
 level swapping places can balance each other's repulsion, a robot can face a crowd parked
-across its way, and the safety layer holds robots that would otherwise collide. Two robots are
-not stuck, whatever their progress:
-
-* one within ``progress_m`` of its goal: it has no such progress left to make, and a detour
-  would take it away;
-* one *displaced*: pushed off its goal after it had settled there (a higher-priority robot
-  passing, whose way it must give), for as long as it is pushed further away. Its best so far
-  is then where it is pushed to, and its window starts once it turns back. Counted from the
-  goal, a robot that steps aside and returns within ``window_s`` would be stuck ``window_s``
-  after it left, and be sent on a detour around the very robots it had stepped aside for.
+across its way, and the safety layer holds robots that would otherwise collide.
 
 **Resolution** (a detour on the guidance graph). The stuck robot's chord is laid anew along the
 shortest path from where it stands to its goal among the static obstacles *and* the robots that
@@ -77,7 +68,6 @@ class DeadlockMonitor:
         self._best = np.full(self.robots, np.inf)
         self._since = np.zeros(self.robots)
         self._pending = np.zeros(self.robots, bool)
-        self._displaced = np.zeros(self.robots, bool)
 
     def check(self, t_s: float, agents: Sequence[Agent], dt_s: float) -> None:
         """After a sampling time: update progress, count resolutions, reroute the stuck."""
@@ -86,12 +76,7 @@ class DeadlockMonitor:
         radii = np.array([a.model.radius_m for a in agents])
         for i, a in enumerate(agents):
             distance = float(np.linalg.norm(positions[i] - a.goal))
-            settled = a.settled(dt_s)
-            if self._displaced[i] and distance > self._best[i] and not settled:
-                self._best[i], self._since[i] = distance, t_s  # pushed further off
-                continue
-            self._displaced[i] = settled
-            if distance < self._best[i] - s.progress_m or settled or distance <= s.progress_m:
+            if distance < self._best[i] - s.progress_m or a.settled(dt_s):
                 self._best[i], self._since[i] = min(distance, self._best[i]), t_s
                 if self._pending[i]:
                     self.resolved[i] += 1

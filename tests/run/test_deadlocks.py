@@ -57,45 +57,6 @@ def test_the_monitor_waits_for_its_window_and_counts_only_what_progressed() -> N
     assert monitor.detected[:3].sum() == 0  # parked robots are settled, never stuck
 
 
-def test_a_robot_pushed_off_its_goal_is_not_stuck_until_it_stops_coming_back() -> None:
-    """A parked robot (``p1``, settled at its goal) pushed 0.6 m off it over 2 s and brought
-    back over 2 s is never stuck: counted from the goal it would be, 3 s after it left. Pushed
-    off again and held where it was pushed to, the window runs as for anyone: it is stuck 3 s
-    later. And a robot within the progress step of its goal is never stuck, however long."""
-    s = parse_scenario(parked_crowd(window=3.0))
-    agents = make_agents(s, "force", StaticWorld.from_spec(s.world))
-    monitor = DeadlockMonitor(len(agents), s.method.d_r, DeadlockSettings(window_s=3.0))
-    parked, mover = agents[1], agents[3]
-    assert isinstance(parked, PlanarAgent) and isinstance(mover, PlanarAgent)
-    moving = type(parked.state)
-    goal = parked.goal
-    mover.state = moving(float(mover.goal[0]) - 0.08, 0.0, 0.0, (0.2, 0.0), 0.2)  # near, moving
-    monitor.check(0.0, agents, 0.1)  # settled
-    t = 0.0
-    for off in [*np.linspace(0.03, 0.6, 20), *np.linspace(0.6, 0.0, 21)[1:]]:
-        t += 0.1
-        parked.state = moving(float(goal[0]), float(goal[1] + off), 0.0, (0.0, 0.3), 0.3)
-        monitor.check(t, agents, 0.1)
-    assert monitor.detected[1] == 0 and monitor.detected[3] == 0
-    # Settled again, pushed off again, then held where it was pushed to.
-    parked.state = moving(float(goal[0]), float(goal[1]), 0.0)
-    t += 0.1
-    monitor.check(t, agents, 0.1)
-    for off in np.linspace(0.03, 0.5, 10):
-        t += 0.1
-        parked.state = moving(float(goal[0]), float(goal[1] + off), 0.0, (0.0, 0.3), 0.3)
-        monitor.check(t, agents, 0.1)
-    parked.state = moving(float(goal[0]), float(goal[1] + 0.5), 0.0)
-    turned = t
-    while t < turned + 2.9:
-        t += 0.1
-        monitor.check(t, agents, 0.1)
-    assert monitor.detected[1] == 0
-    monitor.check(turned + 3.05, agents, 0.1)
-    assert monitor.detected[1] == 1
-    assert monitor.detected[3] == 0  # 0.08 m from its goal for 7 s: never stuck
-
-
 def gate(half_gap: float, model: str = "scout2") -> tuple[PlanarAgent, np.ndarray, np.ndarray]:
     """A robot at (-1, 0) bound for (3, 0), two parked Xaviers at (0, +-half_gap) across its
     way: the robot, their centres and radii."""
