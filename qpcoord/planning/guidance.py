@@ -11,7 +11,9 @@ so the free space never includes a point too close to it). The shortest path in 
 visibility graph -- start, goal and the grown obstacles' corners, linked where the segment lies in
 free space -- searched by networkx (A*, Euclidean heuristic). Where the straight segment is free
 the path is that segment, so scenes without obstacles in the way keep their straight chords.
-A start or goal within the margin of an obstacle is linked as if the margin were not there.
+A start or goal within the margin of an obstacle is linked through the margin, but never closer to
+an obstacle than it stands: a robot standing in a gap narrower than the margin asks for is sent
+back out the way it came, not through the gap's neck.
 """
 
 from __future__ import annotations
@@ -97,8 +99,8 @@ class Guidance:
         free = self.free
         if free.is_empty or self._visible(start, goal, free):
             return straight
-        # The ends may sit inside the margin (a valid start near a post): link them in the
-        # free space that has no margin.
+        # The ends may sit inside the margin (a valid start near a post): link them through
+        # it, no closer to an obstacle than they stand.
         loose = free.union(self._ends_region(start, goal))
         nodes = [start, goal, *self.corners]
         graph = nx.Graph()
