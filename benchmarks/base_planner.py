@@ -31,27 +31,36 @@ and 3 moving obstacles; <= 100 ms for a level of 10 bases.
 
 from __future__ import annotations
 
-import argparse
-import dataclasses
-import statistics
-import time
+import os
 
-import numpy as np
+# One BLAS and OpenMP thread, as in the safety benchmark: the compute per step is one core's, and
+# the tables do not depend on the machine's core count (a threaded BLAS sums in another order,
+# and IPOPT's MUMPS then can take other iterations: the coupled 10-Scout level below fails one
+# replan of three with one thread and none with this machine's default).
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from qpcoord import solve
-from qpcoord.agents.factory import make_agents
-from qpcoord.agents.protocol import Horizon
-from qpcoord.planning.levels import (
+import argparse  # noqa: E402
+import dataclasses  # noqa: E402
+import statistics  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from qpcoord import solve  # noqa: E402
+from qpcoord.agents.factory import make_agents  # noqa: E402
+from qpcoord.agents.protocol import Horizon  # noqa: E402
+from qpcoord.planning.levels import (  # noqa: E402
     LevelPlanners,
     ReplanCounts,
     replan,
     static_planning_obstacles,
 )
-from qpcoord.planning.nlp import LevelPlanner
-from qpcoord.planning.problem import NlpSolver, Obstacles, PlannerSettings, reference_path
-from qpcoord.robots.catalog import CATALOG
-from qpcoord.scenario.generate import scenario as generated
-from qpcoord.world.static import StaticWorld
+from qpcoord.planning.nlp import LevelPlanner  # noqa: E402
+from qpcoord.planning.problem import NlpSolver, Obstacles, PlannerSettings, reference_path  # noqa: E402
+from qpcoord.robots.catalog import CATALOG  # noqa: E402
+from qpcoord.scenario.generate import scenario as generated  # noqa: E402
+from qpcoord.world.static import StaticWorld  # noqa: E402
 
 H = 0.1
 REPLANS = 8

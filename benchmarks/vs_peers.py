@@ -32,27 +32,36 @@ Run: ``pip install -e '.[bench]' && python benchmarks/vs_peers.py [--sizes 4,8,1
 
 from __future__ import annotations
 
-import argparse
-import math
-import sys
-import time
-from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
-from typing import Any
+import os
 
-import numpy as np
-import yaml
-from _report import ROOT, Report
+# One BLAS and OpenMP thread, as in the safety benchmark: the compute per step is one core's, and
+# the tables do not depend on the machine's core count (a threaded BLAS sums in another order,
+# and IPOPT's MUMPS then can take other iterations: the coupled 10-Scout level below fails one
+# replan of three with one thread and none with this machine's default).
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from qpcoord import parse_scenario, solve
-from qpcoord.errors import ScenarioError
-from qpcoord.results.metrics import Geometry, RunMetrics, evaluate
-from qpcoord.robots.catalog import robot_model
-from qpcoord.robots.model import Drive
-from qpcoord.scenario import Scenario
-from qpcoord.scenario.generate import FAMILIES
-from qpcoord.scenario.generate import scenario as generated
-from qpcoord.world.static import StaticWorld
+import argparse  # noqa: E402
+import math  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from collections.abc import Callable  # noqa: E402
+from concurrent.futures import ProcessPoolExecutor  # noqa: E402
+from typing import Any  # noqa: E402
+
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+from _report import ROOT, Report  # noqa: E402
+
+from qpcoord import parse_scenario, solve  # noqa: E402
+from qpcoord.errors import ScenarioError  # noqa: E402
+from qpcoord.results.metrics import Geometry, RunMetrics, evaluate  # noqa: E402
+from qpcoord.robots.catalog import robot_model  # noqa: E402
+from qpcoord.robots.model import Drive  # noqa: E402
+from qpcoord.scenario import Scenario  # noqa: E402
+from qpcoord.scenario.generate import FAMILIES  # noqa: E402
+from qpcoord.scenario.generate import scenario as generated  # noqa: E402
+from qpcoord.world.static import StaticWorld  # noqa: E402
 
 SCENES = ROOT / "benchmarks" / "scenes"
 NAVGROUND_BEHAVIORS = ("ORCA", "HRVO", "HL", "SocialForce")
