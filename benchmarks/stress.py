@@ -12,13 +12,20 @@ scene, no file).
 
 from __future__ import annotations
 
-import argparse
-from concurrent.futures import ProcessPoolExecutor
+import os
 
-from _report import Report
+# One BLAS and OpenMP thread, as in the other benchmarks that solve: the tables do not depend on
+# the machine's core count (see base_planner.py).
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from qpcoord import solve
-from qpcoord.scenario.stress import Scene, aggressive, stress_set
+import argparse  # noqa: E402
+from concurrent.futures import ProcessPoolExecutor  # noqa: E402
+
+from _report import Report  # noqa: E402
+
+from qpcoord import solve  # noqa: E402
+from qpcoord.scenario.stress import Scene, aggressive, stress_set  # noqa: E402
 
 UPDATES = ("force", "qp")
 
