@@ -129,12 +129,12 @@ class Guidance:
         but not pass closer than it stands. A robot in a gap narrower than the margin asks for
         backs out of it rather than being sent through its neck."""
         reach = 4 * (self.margin_m + 1e-3)
+        ends = [p for p in (Point(start), Point(goal)) if not self.free.covers(p)]
+        if not ends:
+            return Polygon()
         bare = self._grown(0.0)
         regions = []
-        for end in (start, goal):
-            point = Point(end)
-            if self.free.covers(point):
-                continue
+        for point in ends:
             clearance = min(self.margin_m, float(bare.distance(point))) - CLEARANCE_SLACK_M
             disc = point.buffer(reach)
             # The obstacles within reach, grown by the end's clearance (clipped first: the
@@ -143,7 +143,7 @@ class Guidance:
             if clearance > 0.0:
                 near = near.buffer(clearance, quad_segs=QUAD_SEGMENTS)
             regions.append(disc.difference(near))
-        return unary_union(regions) if regions else Polygon()
+        return unary_union(regions)
 
     def chord_poses(self, start: Array, goal: Array, way_poses: int) -> Array:
         """``way_poses`` interior way poses evenly spaced along the path, with its ends."""
