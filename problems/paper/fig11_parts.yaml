@@ -8,6 +8,7 @@ time: {dt: 0.1, limit: 60.0}
 world:
   bounds: [-5.0, -3.0, 5.0, 3.0]
 method:
+  d_r: 0.8                          # the range the paper's figures are reproduced with
   repulsion: current                # the paper: repel from present poses
   deadlock_window: 0                # the paper: no deadlock resolution
   update: force

@@ -6,6 +6,7 @@ time: {dt: 0.1, limit: 60.0}
 world:
   bounds: [-5.0, -5.0, 5.0, 5.0]
 method:
+  d_r: 0.8                          # the range the paper's figures are reproduced with
   repulsion: current                # the paper: repel from present poses
   deadlock_window: 0                # the paper: no deadlock resolution
   # The paper's robots follow their chords: the tracker executes the chord as the look-ahead

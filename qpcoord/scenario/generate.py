@@ -25,8 +25,8 @@ from qpcoord.scenario import Scenario, parse_scenario
 FAMILIES = ("circle", "crossing", "corridor", "random")
 #: Models a mixed family cycles through.
 MIXED_MODELS = ("xavier", "scout2", "peoplebot", "bullwinkle")
-#: Free space kept between two footprints at start and at goal (m): the default repulsion range
-#: d_r, so that no robot starts or ends inside another's range.
+#: Free space kept between two footprints at start and at goal (m): the paper's repulsion range
+#: d_r, so that no robot starts or ends inside another's range, even at the paper's setting.
 GAP_M = 0.8
 #: Free space between the outermost robots and the world's walls (m).
 MARGIN_M = 1.5

@@ -119,7 +119,11 @@ class Method(Model):
         "from their present poses (current, the paper's; a manipulator's arm always does)",
     )
     k_r: Positive = Field(4.0, description="repulsive coefficient, Eq. 3 (force per m)")
-    d_r: Positive = Field(0.8, description="range of the repulsive potential (m)")
+    d_r: Positive = Field(
+        0.3,
+        description="range of the repulsive potential (m); the paper's figures use 0.8, a range "
+        "that makes robots in a dense scene give way to robots far off their paths",
+    )
     alpha: Positive = Field(0.2, description="force-update step gain (m per unit force)")
     reach: Positive = Field(0.1, description="a way pose counts as reached within this (m)")
     goal_tolerance: Positive = Field(0.05, description="settled within this of the goal (m)")
