@@ -188,7 +188,10 @@ def make_arm_part(
     ee = arm.index(END_EFFECTOR)
     segment = (arm.positions(q_start)[ee], arm.positions(q_goal)[ee])
     params = ArmChordParams(
-        k_c=control_point_k_c(spec, arm), k_r=method.k_r, d_r_m=method.d_r, alpha=method.alpha
+        k_c=control_point_k_c(spec, arm),
+        k_r=method.k_r,
+        d_r_m=method.d_r_for(update),
+        alpha=method.alpha,
     )
     options = ArmOptions(frozen_base=parts, ee_line=segment if spec.task.ee_line else None)
     updater = make_arm_update(update, method, arm, options)
@@ -202,7 +205,9 @@ def make_arm_part(
         state=ArmState(q_start),
         goal_q=q_goal,
         ee_segment=segment,
-        static_ranges_m=np.clip(min_clearance(arm, q_goal, world, base=True), 0.0, method.d_r),
+        static_ranges_m=np.clip(
+            min_clearance(arm, q_goal, world, base=True), 0.0, method.d_r_for(update)
+        ),
         world_3d=world,
         chord=Chord.straight(q_start, q_goal, method.way_poses, Modification(method.modification))
         if parts

@@ -178,7 +178,7 @@ class PlanarAgent(ABC):
         it an equilibrium of Eq. 3: the clearances it keeps, at most ``d_r``."""
         self.chord = Chord(resample(path, self.method.way_poses + 2), self.chord.modification)
         self.route = path
-        self.static_ranges_m = self.world.ranges_along(path, self.model.radius_m, self.method.d_r)
+        self.static_ranges_m = self.world.ranges_along(path, self.model.radius_m, self.params.d_r_m)
 
     @cached_property
     def guidance(self) -> Guidance:
@@ -314,7 +314,7 @@ def goal_heading(spec: Robot) -> float:
 
 
 def initial_chord(
-    start: Array, goal: Array, radius_m: float, method: Method, world: StaticWorld
+    start: Array, goal: Array, radius_m: float, method: Method, d_r_m: float, world: StaticWorld
 ) -> tuple[Chord, Array]:
     """The initial chord and the static repulsion ranges that go with it: straight and the
     goal's clearances (the paper's), or along the guidance path among the static obstacles
@@ -322,10 +322,10 @@ def initial_chord(
     modification = Modification(method.modification)
     if not method.guidance:
         chord = Chord.straight(start, goal, method.way_poses, modification)
-        return chord, world.ranges_along(goal, radius_m, method.d_r)
+        return chord, world.ranges_along(goal, radius_m, d_r_m)
     path = Guidance(world, radius_m).path(start, goal)
     chord = Chord(poses=resample(path, method.way_poses + 2), modification=modification)
-    return chord, world.ranges_along(path, radius_m, method.d_r)
+    return chord, world.ranges_along(path, radius_m, d_r_m)
 
 
 def make_planar(index: int, spec: Robot, model: RobotModel, update: str, method: Method,
@@ -333,7 +333,8 @@ def make_planar(index: int, spec: Robot, model: RobotModel, update: str, method:
     """A planar base of the kind its drive asks for: tracked if nonholonomic, else holonomic."""
     start = np.asarray(spec.start.base, float)
     goal = np.asarray(spec.goal.base[:2], float)
-    chord, static_ranges = initial_chord(start[:2], goal, model.radius_m, method, world)
+    d_r_m = method.d_r_for(update)
+    chord, static_ranges = initial_chord(start[:2], goal, model.radius_m, method, d_r_m, world)
     build: Callable[..., PlanarAgent] = (
         partial(TrackedAgent, base=TrackedBase(model))
         if model.drive.is_nonholonomic
@@ -351,7 +352,7 @@ def make_planar(index: int, spec: Robot, model: RobotModel, update: str, method:
         params=ChordParams(
             k_c=spec.k_c_base,
             k_r=method.k_r,
-            d_r_m=method.d_r,
+            d_r_m=d_r_m,
             alpha=method.alpha,
             radius_m=model.radius_m,
         ),

@@ -66,10 +66,11 @@ def solve(
     # How far a way pose can move in this sampling time's updates: exact for the QP (its
     # trust region); the force step alpha |ef + rf| stays below it but deep inside obstacles.
     travel = iterations * m.trust_region * np.sqrt(2.0)
+    d_r = m.d_r_for(update)
     settings = SafetySettings(margin_m=m.safety_margin, lookahead_m=m.safety_lookahead)
     safety = SafetyFilter(world, len(agents), settings) if m.safety else None
     deadlocks = (
-        DeadlockMonitor(len(agents), m.d_r, DeadlockSettings(window_s=m.deadlock_window), ranked)
+        DeadlockMonitor(len(agents), d_r, DeadlockSettings(window_s=m.deadlock_window), ranked)
         if m.deadlock_window > 0
         else None
     )
@@ -88,7 +89,7 @@ def solve(
         for a in agents:
             a.prepare()
         index = NeighbourIndex(
-            agents, snapshot, world, world_3d, m.repulsion, m.d_r, travel, spatial_index
+            agents, snapshot, world, world_3d, m.repulsion, d_r, travel, spatial_index
         )
         # Highest priority first (priorities change only when an automatic one is revised).
         for i in sorted(range(len(agents)), key=lambda i: agents[i].priority):

@@ -7,7 +7,7 @@ collision, goals outside the bounds -- live in :mod:`qpcoord.scenario.loading`.
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, cast
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -32,6 +32,12 @@ MAX_ARM_JOINTS = 32
 MAX_FILE_BYTES = 8_000_000
 UpdateName = Literal["force", "qp"]
 UPDATE_NAMES: tuple[UpdateName, ...] = ("force", "qp")
+#: The repulsion range per update (m). The paper's 0.8 m for the force method, whose chord moves
+#: ``alpha k_r (d_r - d)`` an iteration and needs the range to be out of the way in time (at 0.5 m
+#: a robot crossing a stream of higher ones a little ahead of them is swept along in front of
+#: it); 0.3 m for the QP, whose step converges on Eq. 3 each iteration: at 0.8 m robots in a dense
+#: scene give way to robots far off their paths (docs/design.md, "The repulsion range").
+DEFAULT_D_R: dict[UpdateName, float] = {"force": 0.8, "qp": 0.3}
 NonNegative = Annotated[float, Field(ge=0.0)]
 
 
@@ -119,10 +125,10 @@ class Method(Model):
         "from their present poses (current, the paper's; a manipulator's arm always does)",
     )
     k_r: Positive = Field(4.0, description="repulsive coefficient, Eq. 3 (force per m)")
-    d_r: Positive = Field(
-        0.3,
-        description="range of the repulsive potential (m); the paper's figures use 0.8, a range "
-        "that makes robots in a dense scene give way to robots far off their paths",
+    d_r: dict[UpdateName, Positive] = Field(
+        default_factory=lambda: dict(DEFAULT_D_R),
+        description="range of the repulsive potential (m): one number for both updates, or one "
+        "per update ({force: 0.8, qp: 0.3}; an update not named gets its default)",
     )
     alpha: Positive = Field(0.2, description="force-update step gain (m per unit force)")
     reach: Positive = Field(0.1, description="a way pose counts as reached within this (m)")
@@ -189,16 +195,21 @@ class Method(Model):
         """``on``/``off`` (YAML reads unquoted on/off as booleans already)."""
         return {"on": True, "off": False}.get(value, value) if isinstance(value, str) else value
 
-    @field_validator("iterations", mode="before")
+    @field_validator("iterations", "d_r", mode="before")
     @classmethod
     def _one_number_for_both(cls, value: Any) -> Any:
-        if isinstance(value, int) and not isinstance(value, bool):
+        if isinstance(value, int | float) and not isinstance(value, bool):
             return dict.fromkeys(UPDATE_NAMES, value)
         return value
 
     def iterations_for(self, update: str) -> int:
         """Chord updates per sampling time for the ``force`` or ``qp`` update."""
         return self.iterations.get(update, DEFAULT_ITERATIONS)  # type: ignore[call-overload]
+
+    def d_r_for(self, update: str) -> float:
+        """The repulsion range (m) for the ``force`` or ``qp`` update."""
+        name = cast(UpdateName, update)
+        return self.d_r.get(name, DEFAULT_D_R[name])
 
 
 class Pose(Model):

@@ -71,7 +71,7 @@ def test_a_stuck_automatic_robot_takes_its_blockers_right_of_way() -> None:
     ranked = [True, True, False]
     agents = make_agents(resolve_priorities(s, world), "force", world)
     assert [a.priority for a in agents] == [2, 3, 1]
-    monitor = DeadlockMonitor(3, s.method.d_r, DeadlockSettings(window_s=1.0), ranked)
+    monitor = DeadlockMonitor(3, s.method.d_r_for("force"), DeadlockSettings(window_s=1.0), ranked)
     for step in range(12):
         monitor.check(0.1 * step, agents, 0.1)
     assert monitor.swaps >= 1
@@ -90,7 +90,9 @@ def test_two_ranked_robots_that_block_each_other_swap_once() -> None:
     world = StaticWorld.from_spec(s.world)
     agents = make_agents(resolve_priorities(s, world), "force", world)
     assert [a.priority for a in agents] == [1, 2]
-    monitor = DeadlockMonitor(2, s.method.d_r, DeadlockSettings(window_s=1.0), [True, True])
+    monitor = DeadlockMonitor(
+        2, s.method.d_r_for("force"), DeadlockSettings(window_s=1.0), [True, True]
+    )
     for step in range(100):
         monitor.check(0.1 * step, agents, 0.1)
     assert monitor.detected.min() >= 4, monitor.detected

@@ -40,7 +40,9 @@ def test_the_monitor_waits_for_its_window_and_counts_only_what_progressed() -> N
     s = parse_scenario(parked_crowd(window=3.0))
     world = StaticWorld.from_spec(s.world)
     agents = make_agents(s, "force", world)
-    monitor = DeadlockMonitor(len(agents), s.method.d_r, DeadlockSettings(window_s=3.0))
+    monitor = DeadlockMonitor(
+        len(agents), s.method.d_r_for("force"), DeadlockSettings(window_s=3.0)
+    )
     mover = agents[3]
     assert isinstance(mover, PlanarAgent)
     # Standing still in front of the crowd: nothing for 3 s, then a reroute around it.
