@@ -21,13 +21,14 @@ import yaml
 
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.scenario import Scenario, parse_scenario
+from qpcoord.scenario.schema import PAPER_D_R_M
 
 FAMILIES = ("circle", "crossing", "corridor", "random")
 #: Models a mixed family cycles through.
 MIXED_MODELS = ("xavier", "scout2", "peoplebot", "bullwinkle")
 #: Free space kept between two footprints at start and at goal (m): the paper's repulsion range
 #: d_r, so that no robot starts or ends inside another's range, even at the paper's setting.
-GAP_M = 0.8
+GAP_M = PAPER_D_R_M
 #: Free space between the outermost robots and the world's walls (m).
 MARGIN_M = 1.5
 

@@ -6,6 +6,7 @@ Every failure raises :class:`~qpcoord.errors.ScenarioError` with one line
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -39,16 +40,25 @@ def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bo
 _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
+#: A key a scenario file can hold; other parts of an error's location name the member of a union
+#: that was tried (``constrained-float``, ``dict[...]``) and mean nothing to the file's author.
+_KEY = re.compile(r"^[a-z_][a-z0-9_]*$")
+
+
 def _field_path(loc: tuple[int | str, ...]) -> str:
     out = ""
     for part in loc:
+        if isinstance(part, str) and not _KEY.match(part):
+            continue
         out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
     return out
 
 
 def _first_error(source: str, err: ValidationError) -> ScenarioError:
     errors = err.errors()
-    first = errors[0]
+    # A value that fails every member of a union: the member of the value's own type says why
+    # (``{qp: -1}``: "greater than 0", not "a valid number").
+    first = next((e for e in errors if not e["type"].endswith("_type")), errors[0])
     reason = first["msg"].removeprefix("Value error, ")
     if first["type"] == "extra_forbidden":
         reason = "unknown key"

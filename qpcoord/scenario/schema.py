@@ -37,7 +37,8 @@ UPDATE_NAMES: tuple[UpdateName, ...] = ("force", "qp")
 #: a robot crossing a stream of higher ones a little ahead of them is swept along in front of
 #: it); 0.3 m for the QP, whose step converges on Eq. 3 each iteration: at 0.8 m robots in a dense
 #: scene give way to robots far off their paths (docs/design.md, "The repulsion range").
-DEFAULT_D_R: dict[UpdateName, float] = {"force": 0.8, "qp": 0.3}
+PAPER_D_R_M = 0.8
+DEFAULT_D_R: dict[UpdateName, float] = {"force": PAPER_D_R_M, "qp": 0.3}
 NonNegative = Annotated[float, Field(ge=0.0)]
 
 
@@ -125,10 +126,11 @@ class Method(Model):
         "from their present poses (current, the paper's; a manipulator's arm always does)",
     )
     k_r: Positive = Field(4.0, description="repulsive coefficient, Eq. 3 (force per m)")
-    d_r: dict[UpdateName, Positive] = Field(
+    d_r: Positive | dict[UpdateName, Positive] = Field(
         default_factory=lambda: dict(DEFAULT_D_R),
-        description="range of the repulsive potential (m): one number for both updates, or one "
-        "per update ({force: 0.8, qp: 0.3}; an update not named gets its default)",
+        description="range of the repulsive potential (m): one number for every update, or one "
+        "per update ({force: 0.8, qp: 0.3}; an update not named gets its default, an update "
+        "registered by a user the paper's 0.8)",
     )
     alpha: Positive = Field(0.2, description="force-update step gain (m per unit force)")
     reach: Positive = Field(0.1, description="a way pose counts as reached within this (m)")
@@ -195,7 +197,7 @@ class Method(Model):
         """``on``/``off`` (YAML reads unquoted on/off as booleans already)."""
         return {"on": True, "off": False}.get(value, value) if isinstance(value, str) else value
 
-    @field_validator("iterations", "d_r", mode="before")
+    @field_validator("iterations", mode="before")
     @classmethod
     def _one_number_for_both(cls, value: Any) -> Any:
         if isinstance(value, int | float) and not isinstance(value, bool):
@@ -208,8 +210,10 @@ class Method(Model):
 
     def d_r_for(self, update: str) -> float:
         """The repulsion range (m) for the ``force`` or ``qp`` update."""
+        if not isinstance(self.d_r, dict):
+            return self.d_r
         name = cast(UpdateName, update)
-        return self.d_r.get(name, DEFAULT_D_R[name])
+        return self.d_r.get(name, DEFAULT_D_R.get(name, PAPER_D_R_M))
 
 
 class Pose(Model):

@@ -9,6 +9,7 @@ import pytest
 from qpcoord import parse_scenario, solve
 from qpcoord.geometry import closest_on_segments
 from qpcoord.planning.guidance import GUIDANCE_MARGIN_M, Guidance
+from qpcoord.scenario.schema import PAPER_D_R_M
 from qpcoord.world.static import StaticWorld
 from tests.conftest import scenario_dict
 
@@ -71,7 +72,7 @@ def test_an_end_in_a_neck_is_left_the_way_it_was_entered(end: str) -> None:
     assert np.abs(path[:, 1]).max() > half + 0.6  # around a post
 
 
-def trap(guidance: bool, deadlock_window: float = 0.0) -> dict:
+def trap(guidance: bool, deadlock_window: float = 0.0, d_r: float | None = None) -> dict:
     posts = [[0.0, 0.0], [1.2, 1.0], [1.2, -1.0], [-1.2, 1.0], [-1.2, -1.0]]
     return scenario_dict(
         name="posts",
@@ -80,7 +81,8 @@ def trap(guidance: bool, deadlock_window: float = 0.0) -> dict:
             "bounds": [-5.0, -5.0, 5.0, 5.0],
             "obstacles": [{"circle": {"center": c, "radius": 0.3}} for c in posts],
         },
-        method={"guidance": guidance, "deadlock_window": deadlock_window},
+        method={"guidance": guidance, "deadlock_window": deadlock_window}
+        | ({} if d_r is None else {"d_r": d_r}),
         robots=[
             {"name": "xavier", "model": "xavier", "priority": 1,
              "start": [-3.5, 0.0, 0.0], "goal": [3.5, 0.0, 0.0]},
@@ -90,15 +92,18 @@ def trap(guidance: bool, deadlock_window: float = 0.0) -> dict:
 
 @pytest.mark.parametrize("update", ["force", "qp"])
 def test_the_static_field_trap_behind_a_post(update: str) -> None:
-    """Straight through five posts the forces balance and the robot stalls; guided, it goes.
-    Unguided but with deadlock resolution it goes too: the reroute lays the chord around the
-    posts with the ranges of its new path, so Eq. 3 does not push it back into the trap."""
-    stuck = solve(parse_scenario(trap(guidance=False)), update)
+    """At the paper's range (0.8 m) the forces balance straight through five posts and the robot
+    stalls; guided, it goes. Unguided but with deadlock resolution it goes too: the reroute lays
+    the chord around the posts with the ranges of its new path, so Eq. 3 does not push it back
+    into the trap. Guided at each update's default range, it goes as well."""
+    paper = PAPER_D_R_M
+    stuck = solve(parse_scenario(trap(guidance=False, d_r=paper)), update)
     assert not stuck.metrics.success
     assert stuck.trajectory("xavier")[-1, 0] < -1.0  # it never got past the first posts
-    guided = solve(parse_scenario(trap(guidance=True)), update)
-    assert guided.metrics.success and guided.metrics.collisions == 0
-    freed = solve(parse_scenario(trap(guidance=False, deadlock_window=3.0)), update)
+    for d_r in (paper, None):
+        guided = solve(parse_scenario(trap(guidance=True, d_r=d_r)), update)
+        assert guided.metrics.success and guided.metrics.collisions == 0
+    freed = solve(parse_scenario(trap(guidance=False, deadlock_window=3.0, d_r=paper)), update)
     assert freed.metrics.success and freed.run_row()["deadlocks_resolved"] >= 1
 
 

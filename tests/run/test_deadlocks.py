@@ -9,6 +9,7 @@ from qpcoord.agents.factory import make_agents
 from qpcoord.agents.planar import PlanarAgent
 from qpcoord.run.deadlocks import DeadlockMonitor, DeadlockSettings
 from qpcoord.scenario.generate import scenario as generated
+from qpcoord.scenario.schema import PAPER_D_R_M
 from qpcoord.world.static import StaticWorld
 from tests.conftest import scenario_dict
 
@@ -102,10 +103,12 @@ def test_a_blocked_way_falls_back_to_the_narrow_detour() -> None:
 
 
 def test_a_robot_held_in_a_corridor_gets_through_after_a_reroute() -> None:
-    """Five robots swap ends of a corridor in two lanes (the generated family, Xavier). Without
-    deadlock resolution one of them is held short of its goal for good (4 of 5 arrive); with
-    it, a reroute lays its chord anew and everyone arrives without contact."""
-    s = generated("corridor", 5, 0, model="xavier")
+    """Five robots swap ends of a corridor in two lanes (the generated family, Xavier), at the
+    paper's repulsion range. Without deadlock resolution one of them is held short of its goal
+    for good (4 of 5 arrive); with it, a reroute lays its chord anew and everyone arrives without
+    contact."""
+    g = generated("corridor", 5, 0, model="xavier")
+    s = g.model_copy(update={"method": g.method.model_copy(update={"d_r": PAPER_D_R_M})})
     paper = s.model_copy(update={"method": s.method.model_copy(update={"deadlock_window": 0.0})})
     held = solve(paper, "qp")
     assert not held.metrics.success and held.metrics.collisions == 0

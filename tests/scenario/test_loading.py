@@ -174,6 +174,13 @@ REJECTED = {
     # Sizes that multiply work have upper bounds, refused at once.
     "huge way_poses": (_with(("method", "way_poses"), 10**9), "method.way_poses", "less than"),
     "huge iterations": (_with(("method", "iterations"), 10**6), "method.iterations", "less than"),
+    # A union (a number or one per update): the reason is the member of the value's own type.
+    "d_r of one update not positive": (
+        _with(("method", "d_r"), {"qp": -0.3}),
+        "method.d_r.qp",
+        "greater than 0, got -0.3",
+    ),
+    "d_r not a number": (_with(("method", "d_r"), "far"), "method.d_r:", "a valid number"),
     "huge plan_knots": (_with(("method", "plan_knots"), 10**5), "method.plan_knots", "less than"),
     "huge step count": (_with(("time",), {"dt": 1e-6, "limit": 60.0}), "time", "sampling times"),
     "huge polygon": (
@@ -298,6 +305,23 @@ def test_iterations_may_be_one_number_or_one_per_update() -> None:
     assert (both.method.iterations_for("force"), both.method.iterations_for("qp")) == (7, 7)
     split = parse_scenario(_with(("method", "iterations"), {"force": 100}))
     assert (split.method.iterations_for("force"), split.method.iterations_for("qp")) == (100, 3)
+
+
+def test_the_repulsion_range_may_be_one_number_or_one_per_update() -> None:
+    """By default each update gets its own range; one number holds for every update, a user's
+    registered update too; an update not named in a mapping gets its default."""
+    from qpcoord.scenario import parse_scenario
+
+    default = parse_scenario(_with(("method", "update"), "force")).method
+    assert (default.d_r_for("force"), default.d_r_for("qp"), default.d_r_for("mine")) == (
+        0.8,
+        0.3,
+        0.8,
+    )
+    one = parse_scenario(_with(("method", "d_r"), 0.5)).method
+    assert (one.d_r_for("force"), one.d_r_for("qp"), one.d_r_for("mine")) == (0.5, 0.5, 0.5)
+    split = parse_scenario(_with(("method", "d_r"), {"qp": 0.4})).method
+    assert (split.d_r_for("force"), split.d_r_for("qp")) == (0.8, 0.4)
 
 
 def test_a_user_mjcf_model_is_found_beside_the_scenario(tmp_path: Path) -> None:
