@@ -29,7 +29,10 @@ class PlannerSettings:
     edge_slots: int = 0
     max_obstacle_slots: int = 64
     max_edge_slots: int = 64
-    nominal_speed_fraction: float = 0.8
+    #: The reference path's speed, a fraction of the top speed (docs/planner.md, cost): the
+    #: largest of 0.8, 0.9, 0.95 and 1 at which a cold SCP plan of eight bases through one
+    #: centre keeps every pair apart (tests/planning/test_scp.py; at 1 it overlaps by 2 cm).
+    nominal_speed_fraction: float = 0.95
     w_ref: float = 1.0
     w_goal: float = 10.0
     w_dv: float = 1.0

@@ -248,6 +248,23 @@ def test_a_base_starting_within_the_margin_of_a_standing_robot_gets_around_it() 
     assert result.metrics.success and result.metrics.collisions == 0
 
 
+@pytest.mark.parametrize("model", ["scout2", "peoplebot", "bullwinkle"])
+def test_a_tracked_base_drives_a_free_run_at_its_top_speed(model: str) -> None:
+    """Alone on a free straight run of 6 m, facing its goal, a tracked base arrives within 10%
+    of the least time its speed and acceleration bounds allow, ``d / v + v / a`` (accelerate,
+    cruise, brake): its plan follows the chord at top speed, not at a fraction of it."""
+    data = scenario_dict(
+        name="free-run",
+        time={"dt": 0.1, "limit": 30.0},
+        robots=[{"name": "base", "model": model, "priority": 1,
+                 "start": [-3.0, 0.0, 0.0], "goal": [3.0, 0.0, 0.0]}],
+    )  # fmt: skip
+    result = solve(parse_scenario(data), "qp")
+    m, bounds = result.robot_metrics[0], CATALOG[model]
+    least_s = 6.0 / bounds.v_max_mps + bounds.v_max_mps / bounds.a_max_mps2
+    assert m.reached and m.time_to_goal_s <= 1.1 * least_s, (m.time_to_goal_s, least_s)
+
+
 @pytest.mark.parametrize("curved", [False, True], ids=["straight", "curved"])
 def test_lqr_tracker_converges_from_a_perturbed_start(curved: bool) -> None:
     model = CATALOG["scout2"]
