@@ -18,6 +18,14 @@ become the clearances the path keeps (:mod:`qpcoord.agents.fields`), so that Eq.
 the new chord back into the pocket. Its window then starts over; a resolution *counts*
 (``deadlocks_resolved``) when the robot gains ``progress_m`` within the next window.
 
+**Parked blockers are remembered.** A robot settled at its goal that has blocked a robot once
+stays among that robot's blockers at every later reroute, for as long as it stays settled, even
+when the robot has backed away out of ``2 d_r`` of it. Without that memory a robot in a gap
+between two parked robots barely wider than itself is rerouted around them, backs out, and from
+there is rerouted straight into the same gap, the two robots no longer within reach: it
+shuttles between the gap and the way around until the time limit (a skid-steered Bullwinkle in
+the mixed 16-robot corridor of seed 1). A robot that moves on is dropped from the memory.
+
 **Revised priorities.** A stuck robot whose priority was set by the ordering rule
 (``priority: auto``) also swaps priorities with the highest-priority automatically ranked robot
 that blocks it and outranks it (:mod:`qpcoord.planning.priorities`; ``priority_swaps``), unless
@@ -68,6 +76,8 @@ class DeadlockMonitor:
         self._best = np.full(self.robots, np.inf)
         self._since = np.zeros(self.robots)
         self._pending = np.zeros(self.robots, bool)
+        #: Per robot, the settled robots that have blocked it (kept while they stay settled).
+        self._parked_blockers: list[set[int]] = [set() for _ in range(self.robots)]
 
     def check(self, t_s: float, agents: Sequence[Agent], dt_s: float) -> None:
         """After a sampling time: update progress, count resolutions, reroute the stuck."""
@@ -85,7 +95,10 @@ class DeadlockMonitor:
             if t_s - self._since[i] < s.window_s:
                 continue
             gaps = np.linalg.norm(positions - positions[i], axis=1) - radii - radii[i]
-            blockers = [j for j in range(len(agents)) if j != i and gaps[j] < 2 * self.d_r_m]
+            near = {j for j in range(len(agents)) if j != i and gaps[j] < 2 * self.d_r_m}
+            parked = {j for j, b in enumerate(agents) if j != i and b.settled(dt_s)}
+            self._parked_blockers[i] = (self._parked_blockers[i] | near) & parked
+            blockers = sorted(near | self._parked_blockers[i])
             self.detected[i] += 1
             self._swap_priority(i, blockers, agents)
             self._pending[i] = a.reroute(positions[blockers], radii[blockers])

@@ -60,6 +60,34 @@ def test_the_monitor_waits_for_its_window_and_counts_only_what_progressed() -> N
     assert monitor.detected[:3].sum() == 0  # parked robots are settled, never stuck
 
 
+def test_a_parked_robot_that_blocked_a_reroute_is_kept_out_of_later_ones() -> None:
+    """Stuck in front of the parked row, the robot is rerouted around it; stuck again far back,
+    out of reach of the row, it is still rerouted around the row (which stays parked), not
+    straight through it; once the row moves off, it is forgotten."""
+    s = parse_scenario(parked_crowd(window=3.0))
+    agents = make_agents(s, "qp", StaticWorld.from_spec(s.world))
+    monitor = DeadlockMonitor(len(agents), 0.3, DeadlockSettings(window_s=3.0))
+    mover = agents[3]
+    assert isinstance(mover, PlanarAgent)
+    mover.state = type(mover.state)(-1.0, 0.0, 0.0)  # within 2 d_r of the row
+    for step in range(32):
+        monitor.check(0.1 * step, agents, 0.1)
+    assert monitor.detected[3] == 1
+    mover.state = type(mover.state)(-2.5, 0.0, 0.0)  # backed away, 1.9 m from the row
+    for step in range(32, 64):
+        monitor.check(0.1 * step, agents, 0.1)
+    assert monitor.detected[3] == 2
+    assert np.abs(mover.chord.poses[:, 1]).max() > 0.9  # around the row, not through it
+    for parked in agents[:3]:  # the row drives off: no longer settled
+        assert isinstance(parked, PlanarAgent)
+        here = parked.state
+        parked.state = type(here)(here.x_m, here.y_m, 0.0, (0.5, 0.0), 0.5)
+    for step in range(64, 96):
+        monitor.check(0.1 * step, agents, 0.1)
+    assert monitor.detected[3] == 3
+    assert np.abs(mover.chord.poses[:, 1]).max() < 1e-9  # nothing remembered in the way
+
+
 def gate(half_gap: float, model: str = "scout2") -> tuple[PlanarAgent, np.ndarray, np.ndarray]:
     """A robot at (-1, 0) bound for (3, 0), two parked Xaviers at (0, +-half_gap) across its
     way: the robot, their centres and radii."""
