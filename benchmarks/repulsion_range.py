@@ -33,7 +33,12 @@ from qpcoord.scenario.generate import scenario as generated  # noqa: E402
 from qpcoord.scenario.schema import DEFAULT_D_R, PAPER_D_R_M, UpdateName  # noqa: E402
 
 UPDATES: tuple[UpdateName, ...] = ("force", "qp")
-RANGES_M = (0.2, 0.3, 0.5, PAPER_D_R_M)
+#: The ranges tried per update: force only at the QP's default and its own (below the paper's
+#: range a force-update robot crossing a stream is swept along in front of it).
+RANGES_M: dict[UpdateName, tuple[float, ...]] = {
+    "force": (0.3, PAPER_D_R_M),
+    "qp": (0.2, 0.3, 0.5, PAPER_D_R_M),
+}
 FAMILIES = ("circle", "crossing", "corridor", "random")
 MODELS = ("xavier", None)  # None: the generator's mix of catalog robots
 
@@ -66,7 +71,8 @@ def main() -> None:
         if args.quick
         else list(itertools.product(FAMILIES, (8, 16), (1, 2), MODELS))
     )
-    ranges = (0.3, PAPER_D_R_M) if args.quick else RANGES_M
+    quick: dict[UpdateName, tuple[float, ...]] = dict.fromkeys(UPDATES, (0.3, PAPER_D_R_M))
+    ranges = quick if args.quick else RANGES_M
     report = Report("repulsion_range", "Repulsion range d_r", write=not args.quick)
     seeds = " and ".join(str(seed) for seed in sorted({scene[2] for scene in scenes}))
     report(f"{len(scenes)} generated scene(s), seeds {seeds}, {args.workers} worker(s); "
@@ -75,13 +81,14 @@ def main() -> None:
     report("| update | d_r (m) | scenes all arrived | robots arrived | contacts | "
            "geo-mean makespan (s) | ratio to 0.8 m |")  # fmt: skip
     report("|---|---|---|---|---|---|---|")
-    jobs = [(scene, u, d) for u in UPDATES for d in ranges for scene in scenes]
+    jobs = [(scene, u, d) for u in UPDATES for d in ranges[u] for scene in scenes]
     with ProcessPoolExecutor(args.workers) as pool:
         outcomes = dict(zip(((u, d, sc) for sc, u, d in jobs), pool.map(run, jobs), strict=True))
     for update in UPDATES:
-        finished = [sc for sc in scenes if all(outcomes[update, d, sc][0] for d in ranges)]
-        means = {d: geometric_mean([outcomes[update, d, sc][4] for sc in finished]) for d in ranges}
-        for d in ranges:
+        tried = ranges[update]
+        finished = [sc for sc in scenes if all(outcomes[update, d, sc][0] for d in tried)]
+        means = {d: geometric_mean([outcomes[update, d, sc][4] for sc in finished]) for d in tried}
+        for d in tried:
             mine = [outcomes[update, d, sc] for sc in scenes]
             arrived = sum(o[0] for o in mine)
             robots = f"{sum(o[1] for o in mine)}/{sum(o[2] for o in mine)}"
@@ -89,7 +96,9 @@ def main() -> None:
             report(f"| {update} | {d} | {arrived}/{len(scenes)} | {robots} | {contacts} | "
                    f"{means[d]:.2f} | {means[d] / means[PAPER_D_R_M]:.3f} |")  # fmt: skip
     report()
-    common = {u: sum(all(outcomes[u, d, sc][0] for d in ranges) for sc in scenes) for u in UPDATES}
+    common = {
+        u: sum(all(outcomes[u, d, sc][0] for d in ranges[u]) for sc in scenes) for u in UPDATES
+    }
     report("The makespan means are over the scenes every range of the update finishes: "
            + ", ".join(f"{u} {common[u]} of {len(scenes)}" for u in UPDATES) + ".")  # fmt: skip
     report.close()
