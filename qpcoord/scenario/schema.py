@@ -200,7 +200,7 @@ class Method(Model):
     @field_validator("iterations", mode="before")
     @classmethod
     def _one_number_for_both(cls, value: Any) -> Any:
-        if isinstance(value, int | float) and not isinstance(value, bool):
+        if isinstance(value, int) and not isinstance(value, bool):
             return dict.fromkeys(UPDATE_NAMES, value)
         return value
 
