@@ -84,6 +84,7 @@ import numpy as np
 from qpcoord.geometry import Array, Index, closest_on_segments, norms
 from qpcoord.motion.plan import Plan
 from qpcoord.planning.problem import Obstacles, PlannerSettings, bucket
+from qpcoord.planning.threads import pin_casadi_blas
 from qpcoord.planning.unicycle import rk4_step
 from qpcoord.robots.model import Drive, RobotModel
 
@@ -128,6 +129,14 @@ def fatrop_options(
         "equality": equality,
         "fatrop": inner,
     }
+
+
+def nlp_solver(name: str, plugin: str, problem: dict[str, Any], options: dict[str, Any]) -> Any:
+    """CasADi's ``nlpsol`` with CasADi's BLAS then held to one thread
+    (:mod:`qpcoord.planning.threads`: a plan must not depend on the machine's cores)."""
+    solver = ca.nlpsol(name, plugin, problem, options)
+    pin_casadi_blas()
+    return solver
 
 
 def ipopt_options(settings: PlannerSettings, *, warm: bool) -> dict[str, Any]:
@@ -263,10 +272,10 @@ class LevelPlanner:
         and the rescuer are built when first needed."""
         s = self.settings
         self._hard = self._nlp(soft=False)
-        self._warm = ca.nlpsol("level_warm", s.nlp_solver, self._hard.problem,
-                               self._options(self._hard, warm=True))  # fmt: skip
-        self._cold = ca.nlpsol("level", s.nlp_solver, self._hard.problem,
-                               self._options(self._hard, warm=False))  # fmt: skip
+        self._warm = nlp_solver("level_warm", s.nlp_solver, self._hard.problem,
+                                self._options(self._hard, warm=True))  # fmt: skip
+        self._cold = nlp_solver("level", s.nlp_solver, self._hard.problem,
+                                self._options(self._hard, warm=False))  # fmt: skip
         self._soft: _Nlp | None = None
         self._relaxer: Any = None
         self._rescuer: Any = None
@@ -409,11 +418,11 @@ class LevelPlanner:
         if attempt == "relaxed" and self._relaxer is None:
             soft = self._relaxed()
             options = self._options(soft, warm=False)
-            self._relaxer = ca.nlpsol("level_relaxed", self.settings.nlp_solver, soft.problem,
-                                      options)  # fmt: skip
+            self._relaxer = nlp_solver("level_relaxed", self.settings.nlp_solver, soft.problem,
+                                       options)  # fmt: skip
         if attempt == "rescue" and self._rescuer is None:
             options = ipopt_options(self.settings, warm=False)
-            self._rescuer = ca.nlpsol("level_ipopt", "ipopt", self._relaxed().problem, options)
+            self._rescuer = nlp_solver("level_ipopt", "ipopt", self._relaxed().problem, options)
         solvers = {
             "warm": self._warm, "cold": self._cold, "relaxed": self._relaxer,
             "rescue": self._rescuer,

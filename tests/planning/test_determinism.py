@@ -11,6 +11,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 import numpy as np
+import pytest
 
 from qpcoord.planning.nlp import LevelPlanner, fatrop_options, ipopt_options
 from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
@@ -96,3 +97,18 @@ def test_the_same_plans_in_another_process() -> None:
     assert proc.returncode == 0, proc.stderr.decode()[-2000:]
     there = np.frombuffer(proc.stdout, dtype=here.dtype).reshape(here.shape)
     assert np.array_equal(here, there)
+
+
+def test_casadis_blas_is_held_to_one_thread_once_a_planner_is_built() -> None:
+    """IPOPT's sums, and so its iterations, must not depend on the machine's core count."""
+    import threadpoolctl
+
+    from qpcoord.planning.threads import CASADI_BLAS_THREADS
+
+    models = (CATALOG["scout2"],)
+    LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=10, nlp_solver="ipopt"))
+    infos = threadpoolctl.threadpool_info()
+    casadi_blas = [info for info in infos if info["internal_api"] == "casadi_openblas"]
+    if not casadi_blas:
+        pytest.skip("this CasADi is built against another BLAS")
+    assert [info["num_threads"] for info in casadi_blas] == [CASADI_BLAS_THREADS]
