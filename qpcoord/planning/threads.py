@@ -9,8 +9,10 @@ of its 4 solves with one thread and 3 with two (now 4 with either).
 
 threadpoolctl controls a library it recognises by its file name; CasADi's copy has its own name,
 so it gets a controller here (OpenBLAS's, under that name). The limit is set once per process,
-when the first NLP solver is built (that loads the library), and stays: only CasADi uses this
-library, so nothing else is slowed, and numpy's BLAS is left as the user set it. A CasADi built
+when the first NLP solver is built that loads the library (IPOPT's do; Fatrop's do not, so
+until then each build looks again, a few milliseconds against its hundred or more), and stays:
+only CasADi uses this library, so nothing else is slowed, and numpy's BLAS is left as the user
+set it. A CasADi built
 against another BLAS has no such library and nothing is changed.
 """
 

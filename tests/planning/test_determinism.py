@@ -12,9 +12,11 @@ from contextlib import contextmanager
 
 import numpy as np
 import pytest
+import threadpoolctl
 
 from qpcoord.planning.nlp import LevelPlanner, fatrop_options, ipopt_options
 from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
+from qpcoord.planning.threads import CASADI_BLAS_THREADS
 from qpcoord.robots.catalog import CATALOG
 from tests.conftest import ROOT
 
@@ -101,10 +103,6 @@ def test_the_same_plans_in_another_process() -> None:
 
 def test_casadis_blas_is_held_to_one_thread_once_a_planner_is_built() -> None:
     """IPOPT's sums, and so its iterations, must not depend on the machine's core count."""
-    import threadpoolctl
-
-    from qpcoord.planning.threads import CASADI_BLAS_THREADS
-
     models = (CATALOG["scout2"],)
     LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=10, nlp_solver="ipopt"))
     infos = threadpoolctl.threadpool_info()
