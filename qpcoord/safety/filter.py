@@ -20,7 +20,8 @@ closing speed ``V`` (times ``reach_factor``, so the pattern changes seldom).
 * **Priorities.** Everyone respects everyone here: a robot that ignores a lower one in its chord
   still must not hit it. Who yields follows priority: ``w_i = ratio^k`` with ``k`` the number of
   priority levels below robot ``i`` (capped), so the lower robot carries a pair's barrier unless
-  it cannot.
+  it cannot. The levels are counted over the whole scene, so above the lowest ``cap`` levels
+  robots weigh the same and share a pair's correction (a known limitation, README).
 * **Infeasible means brake.** A QP without solution (or whose solution misses a row) is solved
   again with slack on the barrier rows and every robot of the component aiming to brake as hard
   as it always can; if even that fails, they brake. Counted per robot in ``infeasible``.
