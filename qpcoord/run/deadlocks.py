@@ -84,9 +84,10 @@ class DeadlockMonitor:
         s = self.settings
         positions = np.array([a.state.position for a in agents])
         radii = np.array([a.model.radius_m for a in agents])
+        settled = [a.settled(dt_s) for a in agents]
         for i, a in enumerate(agents):
             distance = float(np.linalg.norm(positions[i] - a.goal))
-            if distance < self._best[i] - s.progress_m or a.settled(dt_s):
+            if distance < self._best[i] - s.progress_m or settled[i]:
                 self._best[i], self._since[i] = min(distance, self._best[i]), t_s
                 if self._pending[i]:
                     self.resolved[i] += 1
@@ -96,7 +97,7 @@ class DeadlockMonitor:
                 continue
             gaps = np.linalg.norm(positions - positions[i], axis=1) - radii - radii[i]
             near = {j for j in range(len(agents)) if j != i and gaps[j] < 2 * self.d_r_m}
-            parked = {j for j, b in enumerate(agents) if j != i and b.settled(dt_s)}
+            parked = {j for j, at_goal in enumerate(settled) if j != i and at_goal}
             self._parked_blockers[i] = (self._parked_blockers[i] | near) & parked
             blockers = sorted(near | self._parked_blockers[i])
             self.detected[i] += 1
