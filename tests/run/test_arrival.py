@@ -1,11 +1,12 @@
 """Robots arrive: generated scenes that no benchmark or results file holds, default settings.
 
 Every family (circle swaps, crossings, corridors, random), all Xaviers or mixed catalog robots
-(differential and skid-steer bases among them), 8 and 16 robots, seeds 1 and 2 (the benchmarks'
-family scenes are seed 0's), solved with each update's defaults (predicted repulsion, guidance,
-deadlock resolution, the safety layer): every robot reaches its goal, and no two robots and no
-robot and obstacle touch (the metrics code, in continuous time). One crossing runs by default;
-the rest with ``-m slow``.
+(differential and skid-steer bases among them), 8 and 16 robots, seeds 1 to 4 (the benchmarks'
+family scenes are seed 0's; ``benchmarks/repulsion_range.py`` chose the QP's range on seeds 1
+and 2, so seeds 3 and 4 are scenes no setting was chosen on), solved with each update's
+defaults (predicted repulsion, guidance, deadlock resolution, the safety layer): every robot
+reaches its goal, and no two robots and no robot and obstacle touch (the metrics code, in
+continuous time). One crossing runs by default; the rest with ``-m slow``.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ def arrive(family: str, robots: int, seed: int, model: str | None, update: str) 
 DEFAULT = ("crossing", 8, 1, "xavier")
 QP_CASES = [
     pytest.param(*case, marks=() if case == DEFAULT else pytest.mark.slow)
-    for case in itertools.product(FAMILIES, (8, 16), (1, 2), MODELS)
+    for case in itertools.product(FAMILIES, (8, 16), (1, 2, 3, 4), MODELS)
 ]
 
 
