@@ -22,7 +22,18 @@ from qpcoord.scenario.schema import MAX_FILE_BYTES, Pose, Robot, Scenario
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
-    """The safe loader, refusing a mapping that repeats a key (PyYAML keeps the last)."""
+    """The safe loader, refusing a mapping that repeats a key (PyYAML keeps the last), and
+    reading YAML 1.2's floats in exponent form (see :data:`_EXPONENT_FLOAT`)."""
+
+
+#: ``1e-3``, ``2E5``, ``1.5e3``: numbers in YAML 1.2 (and in JSON), strings to PyYAML's YAML 1.1
+#: resolver, which wants a dot and a signed exponent (``1.0e+3``); a file's ``mu: 1e-3`` would
+#: otherwise be refused as "not a valid number". Resolved after PyYAML's own int and float
+#: patterns, so it only decides what they leave as a string.
+_EXPONENT_FLOAT = re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$")
+_UniqueKeyLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", _EXPONENT_FLOAT, list("-+0123456789.")
+)
 
 
 def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False) -> Any:

@@ -266,6 +266,16 @@ def test_yaml_is_read_with_the_safe_loader(tmp_path: Path) -> None:
         load_scenario(path)
 
 
+@pytest.mark.parametrize(("written", "value"), [("2e-3", 2e-3), ("2E-3", 2e-3), ("0.5e1", 5.0)])
+def test_numbers_in_exponent_form_are_numbers(tmp_path: Path, written: str, value: float) -> None:
+    # PyYAML's YAML 1.1 resolver reads ``2e-3`` (no dot) and ``0.5e1`` (unsigned exponent) as
+    # strings; YAML 1.2 and JSON read them as numbers, and so must a scenario file.
+    data = scenario_dict()
+    data.setdefault("method", {})["mu"] = "MU"
+    scenario = load_scenario(_write(tmp_path, yaml.safe_dump(data).replace("MU", written)))
+    assert scenario.method.mu == value
+
+
 def test_valid_file_passes_with_documented_defaults(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
