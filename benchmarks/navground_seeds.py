@@ -64,18 +64,20 @@ class Outcome:
     clean_peers: dict[str, float]  # peer -> makespan (s)
 
     @property
-    def best(self) -> tuple[str, float] | None:
-        if not self.clean_peers:
-            return None
-        name = min(self.clean_peers, key=lambda p: (self.clean_peers[p], p))
-        return name, self.clean_peers[name]
+    def qp_clean(self) -> bool:
+        return self.qp is not None and self.qp.success
+
+    @property
+    def best_s(self) -> float | None:
+        """The fastest clean peer's makespan."""
+        return min(self.clean_peers.values(), default=None)
 
     @property
     def ratio(self) -> float | None:
-        best = self.best
-        if self.qp is None or not self.qp.success or best is None:
+        best = self.best_s
+        if self.qp is None or not self.qp_clean or best is None:
             return None
-        return self.qp.makespan_s / best[1]
+        return self.qp.makespan_s / best
 
 
 def run_scene(job: tuple[str, int, int, tuple[str, ...]]) -> Outcome:
@@ -96,10 +98,10 @@ def run_scene(job: tuple[str, int, int, tuple[str, ...]]) -> Outcome:
 
 def summary_line(label: str, outcomes: list[Outcome]) -> str:
     valid = [o for o in outcomes if o.qp is not None]
-    qp_clean = sum(o.qp.success for o in valid if o.qp is not None)
-    peer_clean = sum(o.best is not None for o in valid)
+    qp_clean = sum(o.qp_clean for o in valid)
+    peer_clean = sum(o.best_s is not None for o in valid)
     both = [o.ratio for o in valid if o.ratio is not None]
-    missed = sum(o.best is not None and not (o.qp is not None and o.qp.success) for o in valid)
+    missed = sum(o.best_s is not None and not o.qp_clean for o in valid)
     within = sum(r <= WITHIN for r in both)
     median = f"{statistics.median(both):.2f}" if both else ""
     largest = f"{max(both):.2f}" if both else ""
@@ -148,12 +150,11 @@ def main() -> None:
             report(f"| {o.kind} | {o.agents} | {o.seed} | skipped: not a valid scenario "
                    "| | | | |")  # fmt: skip
             continue
-        best = o.best
+        best = "" if o.best_s is None else f"{o.best_s:.1f}"
         ratio = "" if o.ratio is None else f"{o.ratio:.2f}"
         peers = ", ".join(sorted(o.clean_peers)) or "none"
-        report(f"| {o.kind} | {o.agents} | {o.seed} | {'yes' if o.qp.success else 'no'} "
-               f"| {o.qp.makespan_s:.1f} | {peers} | {'' if best is None else f'{best[1]:.1f}'} "
-               f"| {ratio} |")  # fmt: skip
+        report(f"| {o.kind} | {o.agents} | {o.seed} | {'yes' if o.qp_clean else 'no'} "
+               f"| {o.qp.makespan_s:.1f} | {peers} | {best} | {ratio} |")  # fmt: skip
     report()
     report("| scenes | valid | skipped | qp all goals, no contact | some peer does | a peer does, "
            f"qp not | qp within {WITHIN}x of the best | median qp / best | largest |")  # fmt: skip
