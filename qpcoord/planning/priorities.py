@@ -13,9 +13,10 @@ number any robot was given (``p_0``; 0 if none), so a number in the file always 
 Selecký, T-ASE 2015: priorities are a means, not a given). When the deadlock monitor finds a
 ranked robot stuck, it swaps priorities with the highest-priority ranked robot among those that
 block it, if that one outranks it and the two have not swapped before: the robot that was
-giving way now has the right of way (see :mod:`qpcoord.run.deadlocks`). Each pair swaps at most
-once, so the revision ends (at most ``n (n - 1) / 2`` swaps) instead of handing the right of way
-back and forth. Priorities given in the file are never changed.
+giving way now has the right of way (see :mod:`qpcoord.run.deadlocks`). A blocker that is still
+gaining on its own goal is passing, not blocking: it keeps its right of way for one more window.
+Each pair swaps at most once, so the revision ends (at most ``n (n - 1) / 2`` swaps) instead of
+handing the right of way back and forth. Priorities given in the file are never changed.
 """
 
 from __future__ import annotations

@@ -33,6 +33,15 @@ the two have swapped before: each pair swaps at most once in a run, so the revis
 settles after finitely many swaps. Without that rule two robots that block each other trade
 the right of way back and forth, each window giving it to the one that has just lost it, and
 neither gets through (navground's 32-agent cross: 433 swaps in 90 s, 4 of 32 robots home).
+
+**A swap is for a mutual block.** At a robot's first detection in a row, a blocker that is
+*moving on* -- not settled, and ``progress_m`` closer to its own goal within the last window --
+is not swapped with: it is passing, and the reroute alone gets the stuck robot round it. Only
+a robot still stuck a window later (its second detection without progress in between) swaps
+with any blocker. Before, a robot pushed off its goal by a passing higher robot was stuck a
+window later, took that robot's right of way while it was still passing, and pushed it back
+the way it had come: on navground's 8-agent corridor of seed 3 a robot was swept back 1.7 m
+that way and arrived at 24.0 s, at 15.9 s with the rule (``benchmarks/navground_seeds.py``).
 """
 
 from __future__ import annotations
@@ -76,6 +85,10 @@ class DeadlockMonitor:
         self._best = np.full(self.robots, np.inf)
         self._since = np.zeros(self.robots)
         self._pending = np.zeros(self.robots, bool)
+        #: Per robot, when it last came ``progress_m`` closer to its goal, and how many times in
+        #: a row it has been found stuck since.
+        self._progress_at = np.full(self.robots, -np.inf)
+        self._strikes = np.zeros(self.robots, int)
         #: Per robot, the settled robots that have blocked it (kept while they stay settled).
         self._parked_blockers: list[set[int]] = [set() for _ in range(self.robots)]
 
@@ -88,6 +101,9 @@ class DeadlockMonitor:
         for i, a in enumerate(agents):
             distance = float(np.linalg.norm(positions[i] - a.goal))
             if distance < self._best[i] - s.progress_m or settled[i]:
+                if not settled[i]:
+                    self._progress_at[i] = t_s
+                self._strikes[i] = 0
                 self._best[i], self._since[i] = min(distance, self._best[i]), t_s
                 if self._pending[i]:
                     self.resolved[i] += 1
@@ -101,7 +117,12 @@ class DeadlockMonitor:
             self._parked_blockers[i] = (self._parked_blockers[i] | near) & parked
             blockers = sorted(near | self._parked_blockers[i])
             self.detected[i] += 1
-            self._swap_priority(i, blockers, agents)
+            self._strikes[i] += 1
+            candidates = blockers
+            if self._strikes[i] == 1:  # a swap is for a mutual block (module docstring)
+                moving_on = t_s - self._progress_at < s.window_s
+                candidates = [j for j in blockers if settled[j] or not moving_on[j]]
+            self._swap_priority(i, candidates, agents)
             self._pending[i] = a.reroute(positions[blockers], radii[blockers])
             self._best[i], self._since[i] = distance, t_s
 

@@ -8,6 +8,7 @@ import pytest
 
 from qpcoord import parse_scenario, solve
 from qpcoord.agents.factory import make_agents
+from qpcoord.agents.planar import PlanarAgent
 from qpcoord.errors import ScenarioError
 from qpcoord.planning.priorities import resolve_priorities
 from qpcoord.run.deadlocks import DeadlockMonitor, DeadlockSettings
@@ -76,6 +77,34 @@ def test_a_stuck_automatic_robot_takes_its_blockers_right_of_way() -> None:
         monitor.check(0.1 * step, agents, 0.1)
     assert monitor.swaps >= 1
     assert agents[1].priority == 2 and agents[0].priority == 3 and agents[2].priority == 1
+
+
+def test_a_blocker_that_is_moving_on_keeps_its_right_of_way_for_a_window() -> None:
+    # "passer" (the longer way, so the higher priority) drives on toward its goal past "mover",
+    # which stands stuck within reach of it. At the first detection the passer is moving on:
+    # no swap, the reroute alone. The passer then stops; a window later the mover, still
+    # stuck, takes its right of way.
+    robots = [
+        robot("passer", [0.0, 0.0], [4.0, 0.0], priority="auto"),
+        robot("mover", [-1.0, 0.8], [-0.5, 0.8], priority="auto"),
+    ]
+    s = parse_scenario(scenario_dict(robots=robots))
+    world = StaticWorld.from_spec(s.world)
+    agents = make_agents(resolve_priorities(s, world), "force", world)
+    assert [a.priority for a in agents] == [1, 2]
+    monitor = DeadlockMonitor(
+        2, s.method.d_r_for("force"), DeadlockSettings(window_s=1.0), [True, True]
+    )
+    passer = agents[0]
+    assert isinstance(passer, PlanarAgent)
+    for step in range(11):  # 0.2 m/s: 0.1 m closer to its goal every half second
+        passer.state = type(passer.state)(0.02 * step, 0.0, 0.0)
+        monitor.check(0.1 * step, agents, 0.1)
+    assert monitor.detected[1] == 1 and monitor.swaps == 0
+    for step in range(11, 22):  # the passer stands; the mover is still stuck
+        monitor.check(0.1 * step, agents, 0.1)
+    assert monitor.detected[1] == 2 and monitor.swaps == 1
+    assert [a.priority for a in agents] == [2, 1]
 
 
 def test_two_ranked_robots_that_block_each_other_swap_once() -> None:
