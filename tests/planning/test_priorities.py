@@ -9,6 +9,7 @@ import pytest
 from qpcoord import parse_scenario, solve
 from qpcoord.agents.factory import make_agents
 from qpcoord.agents.planar import PlanarAgent
+from qpcoord.agents.protocol import Agent
 from qpcoord.errors import ScenarioError
 from qpcoord.planning.priorities import resolve_priorities
 from qpcoord.run.deadlocks import DeadlockMonitor, DeadlockSettings
@@ -79,6 +80,17 @@ def test_a_stuck_automatic_robot_takes_its_blockers_right_of_way() -> None:
     assert agents[1].priority == 2 and agents[0].priority == 3 and agents[2].priority == 1
 
 
+def two_ranked(robots: list[dict[str, Any]]) -> tuple[list[Agent], DeadlockMonitor]:
+    """Two robots ranked automatically (the first has the higher priority) and a deadlock monitor
+    with a 1 s window that may revise them."""
+    s = parse_scenario(scenario_dict(robots=robots))
+    world = StaticWorld.from_spec(s.world)
+    agents = make_agents(resolve_priorities(s, world), "force", world)
+    assert [a.priority for a in agents] == [1, 2]
+    window = DeadlockSettings(window_s=1.0)
+    return agents, DeadlockMonitor(2, s.method.d_r_for("force"), window, [True, True])
+
+
 def test_a_blocker_that_is_moving_on_keeps_its_right_of_way_for_a_window() -> None:
     # "passer" (the longer way, so the higher priority) drives on toward its goal past "mover",
     # which stands stuck within reach of it. At the first detection the passer is moving on:
@@ -88,13 +100,7 @@ def test_a_blocker_that_is_moving_on_keeps_its_right_of_way_for_a_window() -> No
         robot("passer", [0.0, 0.0], [4.0, 0.0], priority="auto"),
         robot("mover", [-1.0, 0.8], [-0.5, 0.8], priority="auto"),
     ]
-    s = parse_scenario(scenario_dict(robots=robots))
-    world = StaticWorld.from_spec(s.world)
-    agents = make_agents(resolve_priorities(s, world), "force", world)
-    assert [a.priority for a in agents] == [1, 2]
-    monitor = DeadlockMonitor(
-        2, s.method.d_r_for("force"), DeadlockSettings(window_s=1.0), [True, True]
-    )
+    agents, monitor = two_ranked(robots)
     passer = agents[0]
     assert isinstance(passer, PlanarAgent)
     for step in range(11):  # 0.2 m/s: 0.1 m closer to its goal every half second
@@ -115,13 +121,7 @@ def test_two_ranked_robots_that_block_each_other_swap_once() -> None:
         robot("a", [-0.4, 0.0], [3.0, 0.0], priority="auto"),
         robot("b", [0.4, 0.0], [-2.0, 0.0], priority="auto"),
     ]
-    s = parse_scenario(scenario_dict(robots=robots))
-    world = StaticWorld.from_spec(s.world)
-    agents = make_agents(resolve_priorities(s, world), "force", world)
-    assert [a.priority for a in agents] == [1, 2]
-    monitor = DeadlockMonitor(
-        2, s.method.d_r_for("force"), DeadlockSettings(window_s=1.0), [True, True]
-    )
+    agents, monitor = two_ranked(robots)
     for step in range(100):
         monitor.check(0.1 * step, agents, 0.1)
     assert monitor.detected.min() >= 4, monitor.detected
