@@ -12,8 +12,7 @@ so it gets a controller here (OpenBLAS's, under that name). The limit is set onc
 when the first NLP solver is built that loads the library (IPOPT's do; Fatrop's do not, so
 until then each build looks again, a few milliseconds against its hundred or more), and stays:
 only CasADi uses this library, so nothing else is slowed, and numpy's BLAS is left as the user
-set it. A CasADi built
-against another BLAS has no such library and nothing is changed.
+set it. A CasADi built against another BLAS has no such library and nothing is changed.
 """
 
 from __future__ import annotations
