@@ -54,6 +54,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--model", choices=sorted(CATALOG), help="one model for all (default: mixed)")
     p.add_argument("--same-priority", action="store_true", help="all priority 1")
+    p.add_argument(
+        "--posts", type=_non_negative_int, default=0, help="round posts to add (default: 0)"
+    )
 
     p = sub.add_parser("batch", help="solve every scenario under PATHS and write the tables")
     p.add_argument("paths", nargs="+")
@@ -77,6 +80,13 @@ def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _non_negative_int(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be at least 0, got {value}")
     return value
 
 
@@ -154,14 +164,19 @@ def _main(args: argparse.Namespace) -> int:
         if args.command == "generate":
             from qpcoord.scenario.generate import write
 
-            path = write(
-                args.family,
-                args.robots,
-                args.seed,
-                args.out,
-                model=args.model,
-                same_priority=args.same_priority,
-            )
+            try:
+                path = write(
+                    args.family,
+                    args.robots,
+                    args.seed,
+                    args.out,
+                    model=args.model,
+                    same_priority=args.same_priority,
+                    posts=args.posts,
+                )
+            except ValueError as err:  # a family that has no room for what was asked
+                print(f"error: {args.family} --robots {args.robots}: {err}", file=sys.stderr)
+                return EXIT_INVALID
             print(path)
             return EXIT_OK
     except (ScenarioError, UnsupportedError) as err:

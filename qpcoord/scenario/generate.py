@@ -5,6 +5,13 @@
 * ``corridor``: head-on swap in a corridor between two polygon walls.
 * ``random``: random starts and goals in a box, each set at least a footprint apart.
 
+``posts=K`` adds ``K`` round posts (radius 0.2-0.5 m) where the robots travel -- the box that
+holds every start and goal -- drawn from the seed but apart from the robots' draws (a scene with
+posts has the same robots as the one without). Every post keeps ``GAP_M`` from every start and
+goal footprint, and every gap between two posts, or a post and a wall, lets the largest robot
+through with ``GAP_M`` to spare; posts that find no such place are an error, not a scene
+without a way through (a corridor has room for one or two). Fewer posts are the first of more.
+
 Models cycle through the catalog unless ``model`` names one (``xavier`` gives holonomic
 scenarios, as ORCA needs). Priorities are 1..N by index, or all 1 with ``same_priority``. Every
 scenario is validated before it is returned; the circle radius, stream spacing and box size grow
@@ -18,6 +25,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+from shapely.geometry import Point, Polygon
 
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.scenario import Scenario, parse_scenario
@@ -31,6 +39,10 @@ MIXED_MODELS = ("xavier", "scout2", "peoplebot", "bullwinkle")
 GAP_M = PAPER_D_R_M
 #: Free space between the outermost robots and the world's walls (m).
 MARGIN_M = 1.5
+#: Radii of generated posts (m).
+POST_RADII_M = (0.2, 0.5)
+#: Random draws per post before the generator gives up on placing it.
+POST_ATTEMPTS = 2000
 
 
 def _models(n: int, model: str | None) -> list[str]:
@@ -101,14 +113,51 @@ def _random(n: int, rng: np.random.Generator, models: list[str]) -> tuple[np.nda
 LAYOUTS = {"circle": _circle, "crossing": _crossing, "corridor": _corridor, "random": _random}
 
 
+def _posts(
+    count: int, seed: int, points: np.ndarray, models: list[str], walls: list[Polygon]
+) -> list[tuple[float, float, float]]:
+    """``count`` posts ``(x, y, radius)`` among ``points`` (starts and goals), see the module
+    docstring; ``ValueError`` if one finds no place."""
+    rng = np.random.default_rng([seed, 1])  # a stream of its own: the robots stay as they are
+    robot = max(CATALOG[m].radius_m for m in models)
+    passage = 2.0 * robot + GAP_M
+    low, high = points.min(axis=0), points.max(axis=0)
+    posts: list[tuple[float, float, float]] = []
+    for k in range(count):
+        for _ in range(POST_ATTEMPTS):
+            # Rounded as the file will hold it, before the distances are checked.
+            centre = np.round(rng.uniform(low, high), 3)
+            radius = round(float(rng.uniform(*POST_RADII_M)), 3)
+            clear = np.linalg.norm(points - centre, axis=1) - radius - robot >= GAP_M
+            apart = all(np.hypot(*(centre - (x, y))) - radius - r >= passage for x, y, r in posts)
+            off_walls = all(w.distance(Point(centre)) - radius >= passage for w in walls)
+            if clear.all() and apart and off_walls:
+                posts.append((float(centre[0]), float(centre[1]), radius))
+                break
+        else:
+            raise ValueError(
+                f"no room for post {k + 1} of {count}: each keeps {GAP_M} m from every start and "
+                f"goal and leaves {passage:.2f} m to the next post or wall"
+            )
+    return posts
+
+
 def generate(
-    family: str, robots: int, seed: int, *, model: str | None = None, same_priority: bool = False
+    family: str,
+    robots: int,
+    seed: int,
+    *,
+    model: str | None = None,
+    same_priority: bool = False,
+    posts: int = 0,
 ) -> dict[str, Any]:
-    """The scenario mapping of one family member (validated)."""
+    """The scenario mapping of one family member (validated), with ``posts`` posts."""
     if family not in LAYOUTS:
         raise ValueError(f"unknown family {family!r} (known: {', '.join(FAMILIES)})")
     if robots < 1:
         raise ValueError(f"need at least one robot, got {robots}")
+    if posts < 0:
+        raise ValueError(f"the number of posts must be >= 0, got {posts}")
     if model is not None and model not in CATALOG:
         raise ValueError(f"unknown model {model!r} (known: {', '.join(sorted(CATALOG))})")
     rng = np.random.default_rng(seed)
@@ -155,9 +204,17 @@ def generate(
                 ]
             },
         ]
+    name, description = f"{family}-n{robots}-s{seed}", f"generated: {family}, {robots} robots"
+    if posts:
+        walls = [Polygon(o["polygon"]) for o in world.get("obstacles", [])]
+        placed = _posts(posts, seed, np.concatenate([starts, goals]), models, walls)
+        world.setdefault("obstacles", []).extend(
+            {"circle": {"center": [x, y], "radius": r}} for x, y, r in placed
+        )
+        name, description = f"{name}-p{posts}", f"{description}, {posts} posts"
     data = {
-        "name": f"{family}-n{robots}-s{seed}",
-        "description": f"generated: {family}, {robots} robots, seed {seed}",
+        "name": name,
+        "description": f"{description}, seed {seed}",
         "time": {"dt": 0.1, "limit": round(3.0 * longest / slowest + 30.0, 1)},
         "world": world,
         "robots": entries,
@@ -171,8 +228,10 @@ def write(family: str, robots: int, seed: int, out_dir: str | Path, **kwargs: An
     data = generate(family, robots, seed, **kwargs)
     path = Path(out_dir) / f"{data['name']}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
-    options = (f" --model {kwargs['model']}" if kwargs.get("model") else "") + (
-        " --same-priority" if kwargs.get("same_priority") else ""
+    options = (
+        (f" --model {kwargs['model']}" if kwargs.get("model") else "")
+        + (" --same-priority" if kwargs.get("same_priority") else "")
+        + (f" --posts {kwargs['posts']}" if kwargs.get("posts") else "")
     )
     header = f"# qpcoord generate {family} --robots {robots} --seed {seed}{options}\n"
     body = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)

@@ -6,7 +6,8 @@ family scenes are seed 0's; ``benchmarks/repulsion_range.py`` chose the QP's ran
 and 2, so seeds 3 and 4 are scenes no setting was chosen on), solved with each update's
 defaults (predicted repulsion, guidance, deadlock resolution, the safety layer): every robot
 reaches its goal, and no two robots and no robot and obstacle touch (the metrics code, in
-continuous time). One crossing runs by default; the rest with ``-m slow``.
+continuous time). One crossing runs by default; the rest with ``-m slow``. The same with round
+posts added (``posts=``), seed 1, qp.
 """
 
 from __future__ import annotations
@@ -22,8 +23,10 @@ FAMILIES = ("circle", "crossing", "corridor", "random")
 MODELS = ("xavier", None)  # None: the generator's mix of catalog robots
 
 
-def arrive(family: str, robots: int, seed: int, model: str | None, update: str) -> None:
-    result = solve(generated(family, robots, seed, model=model), update)
+def arrive(
+    family: str, robots: int, seed: int, model: str | None, update: str, posts: int = 0
+) -> None:
+    result = solve(generated(family, robots, seed, model=model, posts=posts), update)
     m = result.metrics
     missing = [r.name for r in result.robot_metrics if not r.reached]
     where = f"{result.scenario.name} ({model or 'mixed'}) {update}"
@@ -53,3 +56,19 @@ def test_every_robot_arrives_without_contact_with_the_force_update(
     family: str, model: str | None
 ) -> None:
     arrive(family, 8, 1, model, "force")
+
+
+#: Posts for 8 and 16 robots: as many as each family has room for on every seed (a corridor has
+#: room for one or two, so it is left out).
+POSTS = {"circle": (2, 4), "crossing": (4, 8), "random": (4, 8)}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("robots", [8, 16])
+@pytest.mark.parametrize("family", sorted(POSTS))
+def test_every_robot_arrives_without_contact_among_posts_with_the_qp_update(
+    family: str, robots: int, model: str | None
+) -> None:
+    """The families with round posts where the robots travel (``posts=``): guidance round them."""
+    arrive(family, robots, 1, model, "qp", posts=POSTS[family][robots == 16])

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
-from qpcoord.cli import main
+from qpcoord.cli import EXIT_INVALID, main
 from qpcoord.robots.catalog import CATALOG
-from qpcoord.scenario import load_scenario
-from qpcoord.scenario.generate import FAMILIES, generate
+from qpcoord.scenario import load_scenario, parse_scenario
+from qpcoord.scenario.generate import FAMILIES, GAP_M, POST_RADII_M, generate
 from qpcoord.scenario.generate import scenario as generated
 
 
@@ -76,3 +77,53 @@ def test_large_families_are_valid(family: str) -> None:
     """Hundreds of robots: starts and goals still clear of each other (validated on build)."""
     s = generated(family, 256, 0, model="xavier")
     assert len(s.robots) == 256
+
+
+def posts_of(data: dict[str, Any]) -> np.ndarray:
+    """``(x, y, radius)`` of every post (circle obstacle) of a generated mapping."""
+    circles = [o["circle"] for o in data["world"].get("obstacles", []) if "circle" in o]
+    return np.array([[*c["center"], c["radius"]] for c in circles]).reshape(-1, 3)
+
+
+@pytest.mark.parametrize(("family", "model"), [("random", None), ("crossing", "xavier")])
+def test_posts_keep_their_distances_and_leave_the_robots_as_they_are(
+    family: str, model: str | None
+) -> None:
+    bare = generate(family, 12, 5, model=model)
+    posted = generate(family, 12, 5, model=model, posts=6)
+    assert posted["robots"] == bare["robots"] and posted["name"] == f"{bare['name']}-p6"
+    posts = posts_of(posted)
+    assert posts.shape == (6, 3)
+    assert ((posts[:, 2] >= POST_RADII_M[0]) & (posts[:, 2] <= POST_RADII_M[1])).all()
+    robot = max(CATALOG[r["model"]].radius_m for r in posted["robots"])
+    places = np.array([r[k][:2] for r in posted["robots"] for k in ("start", "goal")])
+    to_robots = np.linalg.norm(places[:, None] - posts[None, :, :2], axis=2) - posts[:, 2] - robot
+    assert to_robots.min() >= GAP_M - 1e-9  # clear of every start and goal footprint
+    centres, radii = posts[:, :2], posts[:, 2]
+    between = np.linalg.norm(centres[:, None] - centres[None], axis=2) - radii[:, None] - radii
+    np.fill_diagonal(between, np.inf)
+    assert between.min() >= 2 * robot + GAP_M - 1e-9  # the largest robot passes between two
+    # Inside the box of starts and goals, where the robots travel.
+    assert (np.abs(centres) <= np.abs(places).max(axis=0) + 1e-3).all()
+    scenario = parse_scenario(posted, source="posts")  # valid
+    assert len(scenario.world.obstacles) == 6
+    assert generate(family, 12, 5, model=model, posts=6) == posted  # deterministic
+
+
+def test_fewer_posts_are_the_first_of_more() -> None:
+    np.testing.assert_array_equal(
+        posts_of(generate("random", 8, 2, posts=3)), posts_of(generate("random", 8, 2, posts=5))[:3]
+    )
+
+
+def test_posts_without_room_are_an_input_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = ["generate", "circle", "--robots", "8", "--posts", "40", "--out", str(tmp_path)]
+    assert main(args) == EXIT_INVALID
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: circle --robots 8: no room for post") and "\n" not in err
+    assert not list(tmp_path.iterdir())  # nothing written
+    with pytest.raises(SystemExit) as exc:
+        main([*args[:-4], "--posts", "-1", "--out", str(tmp_path)])
+    assert exc.value.code == 2
