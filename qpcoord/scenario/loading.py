@@ -228,6 +228,7 @@ def check_scenario(scenario: Scenario, source: str) -> None:
             _check_free_of_obstacles(source, f"{at}.{which}.base", scenario, np.array([x, y]), r)
     _check_no_overlap(source, scenario, "start")
     _check_no_overlap(source, scenario, "goal")
+    _check_goals_reachable(source, scenario)
 
 
 def _check_free_of_obstacles(
@@ -243,6 +244,30 @@ def _check_free_of_obstacles(
         if clearance < 0.0:
             raise ScenarioError(
                 source, where, f"footprint overlaps world.obstacles[{k}] by {-clearance:.3f} m"
+            )
+
+
+def _check_goals_reachable(source: str, scenario: Scenario) -> None:
+    """Every goal lies in the piece of free space its robot starts in (static obstacles only:
+    robots may give way, walls do not)."""
+    if not scenario.world.obstacles:
+        return  # the box alone is one piece
+    from qpcoord.world.free_space import connected, reachable_space
+    from qpcoord.world.static import StaticWorld
+
+    world = StaticWorld.from_spec(scenario.world)
+    spaces: dict[float, Any] = {}  # one free space per footprint radius
+    for i, robot in enumerate(scenario.robots):
+        r = get_model(robot.model).radius_m
+        if r not in spaces:
+            spaces[r] = reachable_space(world, r)
+        start, goal = np.asarray(robot.start.base[:2]), np.asarray(robot.goal.base[:2])
+        if not connected(spaces[r], start, goal):
+            raise ScenarioError(
+                source,
+                f"robots[{i}].goal.base",
+                f"no way from {robot.name}'s start to its goal past the static obstacles for "
+                f"a footprint of radius {r} m",
             )
 
 

@@ -9,7 +9,7 @@ import pytest
 from qpcoord import parse_scenario, solve
 from qpcoord.geometry import closest_on_segments
 from qpcoord.planning.guidance import GUIDANCE_MARGIN_M, Guidance
-from qpcoord.scenario.schema import PAPER_D_R_M
+from qpcoord.scenario.schema import PAPER_D_R_M, World
 from qpcoord.world.static import StaticWorld
 from tests.conftest import scenario_dict
 
@@ -17,9 +17,10 @@ R = 0.305  # Xavier
 
 
 def world(*circles: tuple[float, float, float]) -> StaticWorld:
+    """The 10 m box with posts (a world alone: a wall of posts may cut any robot off)."""
     obstacles = [{"circle": {"center": [x, y], "radius": r}} for x, y, r in circles]
-    spec = scenario_dict(world={"bounds": [-5.0, -5.0, 5.0, 5.0], "obstacles": obstacles})
-    return StaticWorld.from_spec(parse_scenario(spec).world)
+    spec = World.model_validate({"bounds": [-5.0, -5.0, 5.0, 5.0], "obstacles": obstacles})
+    return StaticWorld.from_spec(spec)
 
 
 def clearance(path: np.ndarray, centre: tuple[float, float], radius: float) -> float:

@@ -15,6 +15,7 @@ import yaml
 
 from qpcoord.cli import main
 from qpcoord.errors import ScenarioError
+from qpcoord.robots.catalog import CATALOG
 from qpcoord.scenario import load_scenario
 from tests.conftest import scenario_dict
 
@@ -200,6 +201,35 @@ REJECTED = {
         "at most 1024",
     ),
 }
+
+
+def _wall_with_gap(gap_m: float) -> dict[str, Any]:
+    """Robot ``a`` from (-3, 0) to (3, 0) across a wall at x = 0 with a gap of ``gap_m``."""
+    data = scenario_dict()
+    half = gap_m / 2
+    data["world"]["obstacles"] = [
+        {"polygon": [[-0.1, -5.0], [0.1, -5.0], [0.1, -half], [-0.1, -half]]},
+        {"polygon": [[-0.1, half], [0.1, half], [0.1, 5.0], [-0.1, 5.0]]},
+    ]
+    return data
+
+
+XAVIER_DIAMETER_M = 2 * CATALOG["xavier"].radius_m
+
+
+def test_a_goal_walled_off_from_its_start_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """1 cm too narrow a gap: no way from start to goal, named before anything runs."""
+    path = _write(tmp_path, _wall_with_gap(XAVIER_DIAMETER_M - 0.01))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "robots[0].goal.base" in err, err
+    assert "no way from a's start to its goal past the static obstacles" in err, err
+
+
+def test_a_gap_the_robot_fits_through_keeps_the_goal_reachable(tmp_path: Path) -> None:
+    load_scenario(_write(tmp_path, _wall_with_gap(XAVIER_DIAMETER_M + 0.01)))
 
 
 @pytest.mark.parametrize("case", sorted(REJECTED))
