@@ -58,9 +58,9 @@ def test_every_robot_arrives_without_contact_with_the_force_update(
     arrive(family, 8, 1, model, "force")
 
 
-#: Posts for 8 and 16 robots: as many as each family has room for on every seed (a corridor has
-#: room for one or two, so it is left out).
-POSTS = {"circle": (2, 4), "crossing": (4, 8), "random": (4, 8)}
+#: Posts per family and number of robots, each count placeable on seeds 1 to 4 (a circle's middle
+#: holds few; a corridor has room for one or two, so it is left out).
+POSTS = {"circle": {8: 2, 16: 4}, "crossing": {8: 4, 16: 8}, "random": {8: 4, 16: 8}}
 
 
 @pytest.mark.slow
@@ -71,4 +71,4 @@ def test_every_robot_arrives_without_contact_among_posts_with_the_qp_update(
     family: str, robots: int, model: str | None
 ) -> None:
     """The families with round posts where the robots travel (``posts=``): guidance round them."""
-    arrive(family, robots, 1, model, "qp", posts=POSTS[family][robots == 16])
+    arrive(family, robots, 1, model, "qp", posts=POSTS[family][robots])
