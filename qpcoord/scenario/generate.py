@@ -120,7 +120,7 @@ def _posts(
     docstring; ``ValueError`` if one finds no place."""
     rng = np.random.default_rng([seed, 1])  # a stream of its own: the robots stay as they are
     robot = max(CATALOG[m].radius_m for m in models)
-    passage = 2.0 * robot + GAP_M
+    passage = _pitch(models)  # the largest footprint with GAP_M to spare
     low, high = points.min(axis=0), points.max(axis=0)
     posts: list[tuple[float, float, float]] = []
     for k in range(count):
