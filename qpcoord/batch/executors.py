@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import signal
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -40,7 +41,15 @@ PARENT_POLL_S = 0.5
 
 def _exit_with_parent(parent: int) -> None:
     """Pool initializer: end this worker when its parent dies, whatever killed it (a worker
-    re-parented to init would otherwise idle for ever)."""
+    re-parented to init would otherwise idle for ever).
+
+    A forked worker inherits the batch's handlers, which turn SIGTERM and Ctrl-C into
+    ``KeyboardInterrupt``; the pool's worker loop would catch that as a task's error and take
+    the next task. So SIGTERM ends a worker at once, as ``Process.terminate`` means, and Ctrl-C
+    is left to the batch, which ends its workers itself.
+    """
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
     def watch() -> None:
         while os.getppid() == parent:
@@ -53,10 +62,10 @@ def _exit_with_parent(parent: int) -> None:
 def _stop(pool: ProcessPoolExecutor) -> None:
     """Cancel what has not started and end the workers now (an interrupted batch)."""
     processes = list(getattr(pool, "_processes", {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         if process.is_alive():
             process.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         process.join(timeout=5.0)
         if process.is_alive():

@@ -109,6 +109,31 @@ def test_no_worker_outlives_a_killed_batch(tmp_path: Path) -> None:
     assert not _alive(workers), "workers still running 10 s after their batch was killed"
 
 
+def test_a_terminated_worker_ends_at_once_though_the_batch_catches_sigterm() -> None:
+    """The batch's SIGTERM handler raises ``KeyboardInterrupt``; a forked worker that kept it
+    would catch it as a task's error and run on, and the batch would wait for it."""
+    from qpcoord.batch.executors import LocalPool
+    from qpcoord.cli import _interrupt
+
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    pool = LocalPool._pool(1)
+    try:
+        pool.submit(time.sleep, 60)
+        deadline = time.monotonic() + 30
+        while not pool._processes and time.monotonic() < deadline:
+            time.sleep(0.01)
+        (worker,) = pool._processes.values()
+        time.sleep(0.2)  # inside the task
+        worker.terminate()
+        worker.join(timeout=3)
+        assert worker.exitcode == -signal.SIGTERM
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        for process in pool._processes.values():
+            process.kill()
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_sigterm_and_ctrl_c_stop_a_batch_cleanly(tmp_path: Path, sig: signal.Signals) -> None:
     out = tmp_path / "out"
