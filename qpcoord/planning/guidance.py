@@ -25,7 +25,7 @@ import networkx as nx
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Point, Polygon, box
-from shapely.ops import unary_union
+from shapely.ops import nearest_points, unary_union
 
 from qpcoord.geometry import Array, resample
 from qpcoord.world.static import StaticWorld
@@ -102,7 +102,7 @@ class Guidance:
         # The ends may sit inside the margin (a valid start near a post): link them through
         # it, no closer to an obstacle than they stand.
         loose = free.union(self._ends_region(start, goal))
-        nodes = [start, goal, *self.corners]
+        nodes = [start, goal, *self._exits(start, goal), *self.corners]
         graph = nx.Graph()
         pairs = [(i, j) for i in range(len(nodes)) for j in range(i + 1, len(nodes))]
         lines = shapely.linestrings([[nodes[i], nodes[j]] for i, j in pairs])
@@ -122,6 +122,18 @@ class Guidance:
         except nx.NetworkXNoPath:
             return None
         return np.array([nodes[k] for k in route])
+
+    def _exits(self, start: Array, goal: Array) -> list[Array]:
+        """For each end within the margin, the nearest point of the free space: where the way
+        out of the margin meets it. Without it an end along a wall far from any corner would
+        see no node (its region reaches only ``4 margin`` into the free space) and have no path.
+        """
+        exits = []
+        for end in (start, goal):
+            point = Point(end)
+            if not self.free.covers(point):
+                exits.append(np.asarray(nearest_points(self.free, point)[0].coords[0]))
+        return exits
 
     def _ends_region(self, start: Array, goal: Array) -> shapely.Geometry:
         """Around each end within the margin, the points no closer to the obstacles (grown by

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from shapely.geometry import LineString, MultiPolygon, Polygon
 
 from qpcoord import parse_scenario, solve
 from qpcoord.geometry import closest_on_segments
@@ -116,3 +117,35 @@ def test_route_says_when_there_is_no_path() -> None:
     assert Guidance(posts, R).route(start, goal) is None
     np.testing.assert_array_equal(Guidance(posts, R).path(start, goal), [start, goal])
     assert Guidance(world(), R).route(start, goal) is not None
+
+
+def door_world(half_door: float) -> StaticWorld:
+    """The 10 m box cut in two by a wall along ``x = 0``, with a door around ``y = 0``."""
+    walls = [
+        {"polygon": [[-0.15, -5.0], [0.15, -5.0], [0.15, -half_door], [-0.15, -half_door]]},
+        {"polygon": [[-0.15, half_door], [0.15, half_door], [0.15, 5.0], [-0.15, 5.0]]},
+    ]
+    spec = World.model_validate({"bounds": [-5.0, -5.0, 5.0, 5.0], "obstacles": walls})
+    return StaticWorld.from_spec(spec)
+
+
+@pytest.mark.parametrize("end", ["start", "goal"])
+def test_an_end_against_a_long_wall_is_led_out_of_the_margin_and_through_the_door(
+    end: str,
+) -> None:
+    """A robot pressed 2 cm from a wall, 3 m from the door and from every corner (within the
+    margin, where the free space is out of its end's reach): the path steps out to the free
+    space and goes through the door. Before, it had no path, and its chord fell back to the
+    straight segment through the wall (qp: two of eight robots swapping through a door pinned
+    there for the whole run)."""
+    against, far = np.array([-0.15 - R - 0.02, -3.0]), np.array([3.0, -3.0])
+    start, goal = (against, far) if end == "start" else (far, against)
+    path = Guidance(door_world(0.75), R).route(start, goal)
+    assert path is not None
+    np.testing.assert_array_equal(path[0], start)
+    np.testing.assert_array_equal(path[-1], goal)
+    crossing = np.flatnonzero(np.diff(np.sign(path[:, 0])))[0]  # the segment that crosses x = 0
+    assert abs(path[crossing, 1]) < 0.75 - R and abs(path[crossing + 1, 1]) < 0.75 - R
+    # It never comes closer to the walls than the end stands.
+    walls = MultiPolygon([Polygon(v) for v in door_world(0.75).polygons])
+    assert LineString(path).distance(walls) - R >= 0.02 - 2e-3
