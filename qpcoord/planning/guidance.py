@@ -13,7 +13,9 @@ free space -- searched by networkx (A*, Euclidean heuristic). Where the straight
 the path is that segment, so scenes without obstacles in the way keep their straight chords.
 A start or goal within the margin of an obstacle is linked through the margin, but never closer to
 an obstacle than it stands: a robot standing in a gap narrower than the margin asks for is sent
-back out the way it came, not through the gap's neck.
+back out the way it came, not through the gap's neck. An end that reaches no corner that way (a
+robot pressed against a long wall, far from its ends) steps out to the nearest point of the free
+space first.
 """
 
 from __future__ import annotations
@@ -102,7 +104,20 @@ class Guidance:
         # The ends may sit inside the margin (a valid start near a post): link them through
         # it, no closer to an obstacle than they stand.
         loose = free.union(self._ends_region(start, goal))
-        nodes = [start, goal, *self._exits(start, goal), *self.corners]
+        found = self._search([start, goal, *self.corners], free, loose)
+        exits = self._exits(start, goal)
+        if found is None and exits:
+            # An end in the margin that reaches no corner (a robot pressed against a long
+            # wall) steps out to the free space first.
+            found = self._search([start, goal, *exits, *self.corners], free, loose)
+        return found
+
+    @staticmethod
+    def _search(
+        nodes: list[Array], free: shapely.Geometry, loose: shapely.Geometry
+    ) -> Array | None:
+        """A* on the visibility graph of ``nodes`` from the first to the second: edges in
+        ``free``, or in ``loose`` for those at an end."""
         graph = nx.Graph()
         pairs = [(i, j) for i in range(len(nodes)) for j in range(i + 1, len(nodes))]
         lines = shapely.linestrings([[nodes[i], nodes[j]] for i, j in pairs])
@@ -125,8 +140,9 @@ class Guidance:
 
     def _exits(self, start: Array, goal: Array) -> list[Array]:
         """For each end within the margin, the nearest point of the free space: where the way
-        out of the margin meets it. Without it an end along a wall far from any corner would
-        see no node (its region reaches only ``4 margin`` into the free space) and have no path.
+        out of the margin meets it. An end along a wall far from any corner sees no corner (its
+        region reaches only ``4 margin`` into the free space) and had no path without it; the
+        exits join the graph only then, as the corners alone give every other path.
         """
         exits = []
         for end in (start, goal):
