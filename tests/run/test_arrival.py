@@ -7,7 +7,7 @@ and 2, so seeds 3 and 4 are scenes no setting was chosen on), solved with each u
 defaults (predicted repulsion, guidance, deadlock resolution, the safety layer): every robot
 reaches its goal, and no two robots and no robot and obstacle touch (the metrics code, in
 continuous time). One crossing runs by default; the rest with ``-m slow``. The same with round
-posts added (``posts=``), seed 1, qp.
+posts added (``posts=``), seed 1, qp. And eight robots swapping two rooms through a door.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import itertools
 
 import pytest
 
-from qpcoord import solve
+from qpcoord import parse_scenario, solve
 from qpcoord.scenario.generate import scenario as generated
 
 FAMILIES = ("circle", "crossing", "corridor", "random")
@@ -72,3 +72,38 @@ def test_every_robot_arrives_without_contact_among_posts_with_the_qp_update(
 ) -> None:
     """The families with round posts where the robots travel (``posts=``): guidance round them."""
     arrive(family, robots, 1, model, "qp", posts=POSTS[family][robots])
+
+
+def door_swap(robots: int) -> dict:
+    """Two rooms, a wall between them with a 1.5 m door: half the Xaviers start in each room,
+    in two columns, and go to the other room's (a scene no generator makes)."""
+    half = robots // 2
+    ys = [-3.0 + 6.0 * k / (half - 1) for k in range(half)]
+    people = []
+    for k in range(robots):
+        side, row = (-1.0, k) if k < half else (1.0, k - half)
+        start = [side * (2.5 + 1.5 * (row % 2)), ys[row], 0.0 if side < 0 else 3.1416]
+        goal = [-side * (2.5 + 1.5 * ((row + 1) % 2)), ys[(3 * row + 1) % half], start[2]]
+        people.append(
+            {"name": f"r{k}", "model": "xavier", "priority": "auto", "start": start, "goal": goal}
+        )
+    walls = [[[-0.15, -4.0], [0.15, -4.0], [0.15, -0.75], [-0.15, -0.75]],
+             [[-0.15, 0.75], [0.15, 0.75], [0.15, 4.0], [-0.15, 4.0]]]  # fmt: skip
+    return {
+        "name": f"door-{robots}",
+        "time": {"dt": 0.1, "limit": 90.0},
+        "world": {"bounds": [-6.0, -4.0, 6.0, 4.0], "obstacles": [{"polygon": w} for w in walls]},
+        "robots": people,
+    }
+
+
+def test_eight_robots_swap_rooms_through_a_door() -> None:
+    """A robot that a passing one pushes against the wall, metres from the door, is rerouted
+    through the door (guidance leads it out of the margin first). Before, its reroute had no
+    path and fell back to the straight chord through the wall: two of eight stayed pinned
+    there for the whole run with the qp update."""
+    result = solve(parse_scenario(door_swap(8)), "qp")
+    m = result.metrics
+    missing = [r.name for r in result.robot_metrics if not r.reached]
+    assert m.collisions == 0 and m.min_clearance_m >= 0.0
+    assert m.success and not missing, f"{', '.join(missing)} did not arrive"
