@@ -139,17 +139,19 @@ def safety_activity(res: Results) -> str:
 
     figures = {"fig5-no-priority": "5", "fig6-priority": "6", "fig7-basic": "7",
                "fig8-first": "8", "fig9-second": "9", "fig10-task-consistent": "10",
-               "fig11-parts": "11", "fig11-unified": "11"}  # fmt: skip
-    quiet = ("fig10-task-consistent", "fig11-parts", "fig11-unified")
-    claim(all(v == 0 for s in quiet for v in frac(s)), "the layer never acts in figs. 10, 11")
+               "fig11-parts": "11 (parts)", "fig11-unified": "11 (unified)"}  # fmt: skip
+    # The paper's manipulator method moves the base clear of everyone: nothing for the layer.
+    quiet = ("fig10-task-consistent", "fig11-parts")
+    claim(all(v == 0 for s in quiet for v in frac(s)), "the layer never acts in figs. 10, 11 parts")
     fig8 = frac("fig8-first")
     others = [v for s in figures if s != "fig8-first" for v in frac(s)]
     claim(max(others) < min(fig8), "fig. 8 is where the layer acts most")
-    idle = sorted({figures[s] for s in figures if max(frac(s)) == 0}, key=int)
+    idle = [figures[s] for s in figures if max(frac(s)) == 0]
     busy = [s for s in figures if s != "fig8-first" and max(frac(s)) > 0]
-    light = [v for s in busy for v in frac(s)]
+    light = [100 * v for s in busy for v in frac(s) if v > 0]
+    share = f"{min(light):.2f}%" if len(light) == 1 else f"{min(light):.2f}-{max(light):.2f}%"
     some = (
-        f", acts on {100 * min(light):.2f}-{100 * max(light):.2f}% of robot-steps in figs. "
+        f", acts on {share} of robot-steps in fig{'s' if len(busy) > 1 else ''}. "
         f"{', '.join(figures[s] for s in busy)}"
         if busy
         else ""
