@@ -12,7 +12,10 @@ from qpcoord.robots.catalog import robot_model
 from tests.conftest import ROOT
 
 RUNS = sorted((ROOT / "results").glob("*/*/trajectory.npz"))
-TOL = 1.0 + 1e-9
+#: The code lets a step reach its bound times 1 + 1e-9 (a planned step at the bound is not
+#: clipped for its rounding); the speeds here are recomputed from stored poses, which rounds
+#: once more.
+TOL = 1.0 + 1e-9 + 1e-12
 
 
 def test_the_reference_set_is_there() -> None:
