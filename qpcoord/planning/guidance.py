@@ -105,8 +105,7 @@ class Guidance:
         # it, no closer to an obstacle than they stand.
         loose = free.union(self._ends_region(start, goal))
         found = self._search([start, goal, *self.corners], free, loose)
-        exits = self._exits(start, goal)
-        if found is None and exits:
+        if found is None and (exits := self._exits(start, goal)):
             # An end in the margin that reaches no corner (a robot pressed against a long
             # wall) steps out to the free space first.
             found = self._search([start, goal, *exits, *self.corners], free, loose)

@@ -79,12 +79,12 @@ def door_swap(robots: int) -> dict:
     in two columns, and go to the other room's (a scene no generator makes)."""
     half = robots // 2
     ys = [-3.0 + 6.0 * k / (half - 1) for k in range(half)]
-    people = []
+    specs = []
     for k in range(robots):
         side, row = (-1.0, k) if k < half else (1.0, k - half)
         start = [side * (2.5 + 1.5 * (row % 2)), ys[row], 0.0 if side < 0 else 3.1416]
         goal = [-side * (2.5 + 1.5 * ((row + 1) % 2)), ys[(3 * row + 1) % half], start[2]]
-        people.append(
+        specs.append(
             {"name": f"r{k}", "model": "xavier", "priority": "auto", "start": start, "goal": goal}
         )
     walls = [[[-0.15, -4.0], [0.15, -4.0], [0.15, -0.75], [-0.15, -0.75]],
@@ -93,7 +93,7 @@ def door_swap(robots: int) -> dict:
         "name": f"door-{robots}",
         "time": {"dt": 0.1, "limit": 90.0},
         "world": {"bounds": [-6.0, -4.0, 6.0, 4.0], "obstacles": [{"polygon": w} for w in walls]},
-        "robots": people,
+        "robots": specs,
     }
 
 
