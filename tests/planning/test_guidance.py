@@ -140,12 +140,13 @@ def test_an_end_against_a_long_wall_is_led_out_of_the_margin_and_through_the_doo
     there for the whole run)."""
     against, far = np.array([-0.15 - R - 0.02, -3.0]), np.array([3.0, -3.0])
     start, goal = (against, far) if end == "start" else (far, against)
-    path = Guidance(door_world(0.75), R).route(start, goal)
+    door = door_world(0.75)
+    path = Guidance(door, R).route(start, goal)
     assert path is not None
     np.testing.assert_array_equal(path[0], start)
     np.testing.assert_array_equal(path[-1], goal)
     crossing = np.flatnonzero(np.diff(np.sign(path[:, 0])))[0]  # the segment that crosses x = 0
     assert abs(path[crossing, 1]) < 0.75 - R and abs(path[crossing + 1, 1]) < 0.75 - R
     # It never comes closer to the walls than the end stands.
-    walls = MultiPolygon([Polygon(v) for v in door_world(0.75).polygons])
+    walls = MultiPolygon([Polygon(v) for v in door.polygons])
     assert LineString(path).distance(walls) - R >= 0.02 - 2e-3
