@@ -182,6 +182,35 @@ def resample(path: Array, n: int) -> Array:
     return points_at_arc_lengths(path, np.linspace(0.0, polyline_length(path), n))
 
 
+def resample_through(path: Array, keep: Mask, n: int) -> tuple[Array, Mask]:
+    """``n`` points along a polyline (P, D), ends included, among them the interior vertices
+    flagged in ``keep`` (P,), and which of the points those are.
+
+    Between two kept points (or an end) the polyline is resampled evenly; the ``n - 2 - V``
+    free points go to the pieces in proportion to their lengths (largest remainders, the
+    earlier piece first on a tie). Of more than ``n - 2`` flagged vertices the first are kept.
+    With none flagged this is :func:`resample`.
+    """
+    flagged = (np.flatnonzero(keep[1:-1]) + 1)[: max(n - 2, 0)]
+    if flagged.size == 0:
+        return resample(path, n), np.zeros(n, bool)
+    cuts = [0, *flagged.tolist(), path.shape[0] - 1]
+    pieces = [path[a : b + 1] for a, b in itertools.pairwise(cuts)]
+    lengths = np.array([polyline_length(piece) for piece in pieces])
+    free = n - 2 - flagged.size
+    total = float(lengths.sum())
+    share = free * (lengths / total if total > 0.0 else np.full(len(pieces), 1.0 / len(pieces)))
+    counts = np.floor(share).astype(int)
+    order = np.argsort(-(share - counts), kind="stable")
+    counts[order[: free - int(counts.sum())]] += 1
+    points, kept = [path[:1].astype(float)], [False]
+    for piece, count in zip(pieces, counts, strict=True):
+        points.append(resample(piece, int(count) + 2)[1:])
+        kept += [False] * int(count) + [True]
+    kept[-1] = False  # the polyline's end
+    return np.concatenate(points), np.array(kept)
+
+
 def wrap_angle(a: Array | float) -> Array:
     """Wrap angles to ``[-pi, pi)``."""
     return np.asarray((np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi)

@@ -12,6 +12,7 @@ from qpcoord.geometry import (
     point_along,
     polygon_distance,
     resample,
+    resample_through,
     segment_segment_distance,
 )
 
@@ -80,3 +81,29 @@ def test_norms_are_numpys_bit_for_bit(shape: tuple[int, ...]) -> None:
     np.testing.assert_array_equal(
         norms(v, keepdims=True), np.linalg.norm(v, axis=-1, keepdims=True)
     )
+
+
+L_PATH = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 1.0]])  # legs of 3 m and 1 m
+
+
+def test_resampling_through_a_vertex_keeps_it_and_shares_the_rest_by_length() -> None:
+    points, kept = resample_through(L_PATH, np.array([False, True, False]), 10)
+    assert points.shape == (10, 2) and kept.tolist() == [False] * 6 + [True] + [False] * 3
+    np.testing.assert_array_equal(points[6], [3.0, 0.0])
+    # 7 free points, 3 : 1 by length -> 5.25 and 1.75, the larger remainder rounds up: 5, 2.
+    np.testing.assert_allclose(np.diff(points[:7, 0]), 0.5)
+    np.testing.assert_allclose(np.diff(points[6:, 1]), 1.0 / 3.0)
+    np.testing.assert_array_equal(points[[0, -1]], L_PATH[[0, -1]])
+
+
+def test_resampling_through_no_vertex_is_resampling() -> None:
+    points, kept = resample_through(L_PATH, np.zeros(3, bool), 7)
+    np.testing.assert_array_equal(points, resample(L_PATH, 7))
+    assert not kept.any()
+
+
+def test_resampling_through_more_vertices_than_points_keeps_the_first() -> None:
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [2.0, 1.0], [2.0, 2.0]])
+    points, kept = resample_through(path, np.array([False, True, True, True, False]), 4)
+    np.testing.assert_array_equal(points, path[[0, 1, 2, 4]])
+    assert kept.tolist() == [False, True, True, False]

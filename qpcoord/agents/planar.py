@@ -26,7 +26,7 @@ from qpcoord.agents.fields import planar_field
 from qpcoord.agents.protocol import AgentOutcome, Command, Horizon, Sample, Surroundings
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.chords.forces import ChordParams
-from qpcoord.geometry import Array, closest_on_segments, polyline_length, resample, wrap_angle
+from qpcoord.geometry import Array, closest_on_segments, polyline_length, wrap_angle
 from qpcoord.motion.base import BaseState, HolonomicDrive, UnicycleDrive, unicycle_limits
 from qpcoord.motion.tracked import PASS_RADIUS_TRACKED_M, TrackedBase, rollout
 from qpcoord.planning.guidance import Guidance
@@ -176,7 +176,8 @@ class PlanarAgent(ABC):
     def _lay(self, path: Array) -> None:
         """The chord along a guidance path, and the ranges toward what does not move that keep
         it an equilibrium of Eq. 3: the clearances it keeps, at most ``d_r``."""
-        self.chord = Chord(resample(path, self.method.way_poses + 2), self.chord.modification)
+        poses, pinned = self.guidance.chord_along(path, self.method.way_poses)
+        self.chord = Chord(poses, self.chord.modification, pinned=pinned)
         self.route = path
         self.static_ranges_m = self.world.ranges_along(path, self.model.radius_m, self.params.d_r_m)
 
@@ -323,8 +324,10 @@ def initial_chord(
     if not method.guidance:
         chord = Chord.straight(start, goal, method.way_poses, modification)
         return chord, world.ranges_along(goal, radius_m, d_r_m)
-    path = Guidance(world, radius_m).path(start, goal)
-    chord = Chord(poses=resample(path, method.way_poses + 2), modification=modification)
+    guidance = Guidance(world, radius_m)
+    path = guidance.path(start, goal)
+    poses, pinned = guidance.chord_along(path, method.way_poses)
+    chord = Chord(poses=poses, modification=modification, pinned=pinned)
     return chord, world.ranges_along(path, radius_m, d_r_m)
 
 

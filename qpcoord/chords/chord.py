@@ -11,16 +11,23 @@ update. How the anchor and the passed way poses are treated is the *modification
   are never left behind, which gives "resuming motion" when an intruder pushes them away from a
   robot already at its goal.
 * ``second`` (Sect. 3.2): the anchor stays fixed and way poses already passed are frozen.
+
+**Pinned way poses.** A chord laid along a guidance path keeps some of its corners
+(:meth:`~qpcoord.planning.guidance.Guidance.pins`) as way poses that no update moves and that
+``first``'s resampling keeps, until the robot passes them. Between two of them the chord relaxes
+to a segment that lies in free space. Without them a chord wrapped round the end of a thin wall
+slides across it: the elastic force pulls its way poses straight, Eq. 3 acts on way poses only,
+not on the legs between them, and every resampling cuts the corner a little more.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
 
-from qpcoord.geometry import Array, resample
+from qpcoord.geometry import Array, Mask, resample, resample_through
 
 
 class Modification(str, Enum):
@@ -31,11 +38,17 @@ class Modification(str, Enum):
 
 @dataclass
 class Chord:
-    """Way poses of one robot, planar positions (M+2, 2), and the index it pursues."""
+    """Way poses of one robot, planar positions (M+2, 2), the index it pursues, and which way
+    poses are pinned (M+2,) (none by default; see the module docstring)."""
 
     poses: Array
     modification: Modification
     pursued: int = 1
+    pinned: Mask = field(default_factory=lambda: np.zeros(0, bool))
+
+    def __post_init__(self) -> None:
+        if self.pinned.shape != (self.poses.shape[0],):
+            self.pinned = np.zeros(self.poses.shape[0], bool)
 
     @classmethod
     def straight(
@@ -55,12 +68,12 @@ class Chord:
     def goal(self) -> Array:
         return np.asarray(self.poses[-1])
 
-    def movable(self) -> Array:
-        """Boolean mask (M+2,) of the way poses the update may move."""
+    def movable(self) -> Mask:
+        """Boolean mask (M+2,) of the way poses the update may move (never a pinned one)."""
         mask = np.zeros(self.poses.shape[0], dtype=bool)
         first_movable = self.pursued if self.modification is Modification.SECOND else 1
         mask[first_movable:-1] = True
-        return mask
+        return np.asarray(mask & ~self.pinned)
 
     def path_from(self, position: Array) -> Array:
         """The polyline the robot follows: its position, the pursued way pose, ..., the goal."""
@@ -85,9 +98,15 @@ class Chord:
 
     def reanchor(self, position: Array, reach_m: float) -> None:
         """First modification: the anchor becomes the present pose, passed way poses are
-        dropped, and the remaining chord is resampled to M evenly spaced interior way poses.
+        dropped, and the remaining chord is resampled to M evenly spaced interior way poses
+        (evenly between the pinned ones, which stay).
         """
         self.pursued = 1
         self.mark_passed(position, reach_m)
-        self.poses = resample(self.path_from(position), self.poses.shape[0])
+        path, n = self.path_from(position), self.poses.shape[0]
+        if self.pinned.any():
+            keep = np.concatenate([[False], self.pinned[self.pursued :]])
+            self.poses, self.pinned = resample_through(path, keep, n)
+        else:
+            self.poses = resample(path, n)
         self.pursued = 1

@@ -29,7 +29,7 @@ import shapely
 from shapely.geometry import LineString, Point, Polygon, box
 from shapely.ops import nearest_points, unary_union
 
-from qpcoord.geometry import Array, resample
+from qpcoord.geometry import Array, Mask, resample_through
 from qpcoord.world.static import StaticWorld
 
 #: Segments of a quarter circle in a grown disc's polygon.
@@ -40,6 +40,8 @@ GUIDANCE_MARGIN_M = 0.1
 CLEARANCE_SLACK_M = 1e-3
 #: Rounding tolerance of the free space (m).
 TOLERANCE_M = 1e-7
+#: How far into the margin a chord's leg between two pinned way poses may cut (m).
+PIN_CUT_M = GUIDANCE_MARGIN_M / 2
 
 
 @dataclass(frozen=True)
@@ -172,6 +174,32 @@ class Guidance:
             regions.append(disc.difference(near))
         return unary_union(regions)
 
-    def chord_poses(self, start: Array, goal: Array, way_poses: int) -> Array:
-        """``way_poses`` interior way poses evenly spaced along the path, with its ends."""
-        return resample(self.path(start, goal), way_poses + 2)
+    def pins(self, path: Array) -> Mask:
+        """Which interior vertices of ``path`` (P, 2) a chord laid along it keeps as pinned way
+        poses (:class:`~qpcoord.chords.chord.Chord`): from its start, and then from each pin,
+        the farthest vertex whose straight segment from there lies in the free space -- the
+        obstacles grown by the radius plus ``PIN_CUT_M`` only, so that the legs may cut the
+        corners by up to that much and a rounded corner needs few pins. Where nothing static is
+        in the way, none. Only the static obstacles count: this is about walls, not robots.
+        """
+        pinned = np.zeros(path.shape[0], bool)
+        if path.shape[0] <= 2:
+            return pinned
+        free = self._pin_free
+        last, at = path.shape[0] - 1, 0
+        while at < last:
+            ahead = np.arange(at + 1, last + 1)
+            lines = shapely.linestrings([[path[at], path[j]] for j in ahead])
+            seen = ahead[shapely.covers(free, lines)]
+            at = int(seen.max()) if seen.size else at + 1
+            pinned[at] = at < last
+        return pinned
+
+    @cached_property
+    def _pin_free(self) -> shapely.Geometry:
+        return Guidance(self.world, self.radius_m, PIN_CUT_M).free
+
+    def chord_along(self, path: Array, way_poses: int) -> tuple[Array, Mask]:
+        """The ``way_poses + 2`` way poses of a chord laid along ``path`` (its ends included,
+        evenly spaced between its pins), and which of them are pinned."""
+        return resample_through(path, self.pins(path), way_poses + 2)

@@ -74,3 +74,22 @@ def test_path_from_starts_at_the_robot_and_ends_at_the_goal() -> None:
     np.testing.assert_allclose(path[0], [2.05, 0.1])
     np.testing.assert_allclose(path[1], chord.poses[3])
     np.testing.assert_array_equal(path[-1], GOAL)
+
+
+def test_first_keeps_a_pinned_way_pose_until_the_robot_passes_it() -> None:
+    """Resampled every step, the pinned corner stays a way pose (and no update moves it); the
+    free way poses are spread evenly between it and the ends."""
+    poses = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [3.0, 1.0], [3.0, 2.0]])
+    pinned = np.array([False, False, False, True, False, False])
+    chord = Chord(poses, Modification.FIRST, pinned=pinned)
+    assert chord.movable().tolist() == [False, True, True, False, True, False]
+    for x in (0.4, 1.1, 2.3):
+        chord.reanchor(np.array([x, 0.0]), 0.1)
+        assert chord.way_poses == 4
+        k = int(np.flatnonzero(chord.pinned)[0])
+        np.testing.assert_array_equal(chord.poses[k], [3.0, 0.0])
+    ForceUpdate().update(chord, PUSH, PARAMS, 5)
+    np.testing.assert_array_equal(chord.poses[chord.pinned][0], [3.0, 0.0])
+    chord.reanchor(np.array([3.0, 0.05]), 0.1)  # within reach: passed
+    assert not chord.pinned.any()
+    np.testing.assert_allclose(chord.poses[:, 0], 3.0)

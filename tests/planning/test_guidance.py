@@ -8,8 +8,8 @@ import pytest
 from shapely.geometry import LineString, MultiPolygon, Polygon
 
 from qpcoord import parse_scenario, solve
-from qpcoord.geometry import closest_on_segments
-from qpcoord.planning.guidance import GUIDANCE_MARGIN_M, Guidance
+from qpcoord.geometry import closest_on_segments, resample
+from qpcoord.planning.guidance import GUIDANCE_MARGIN_M, PIN_CUT_M, Guidance
 from qpcoord.scenario.schema import PAPER_D_R_M, World
 from qpcoord.world.static import StaticWorld
 from tests.conftest import scenario_dict
@@ -150,3 +150,45 @@ def test_an_end_against_a_long_wall_is_led_out_of_the_margin_and_through_the_doo
     # It never comes closer to the walls than the end stands.
     walls = MultiPolygon([Polygon(v) for v in door.polygons])
     assert LineString(path).distance(walls) - R >= 0.02 - 2e-3
+
+
+def serpentine_world() -> StaticWorld:
+    """A 12 x 8 m room with three thin walls across it, their 1.5 m gaps at the top, bottom
+    and top in turn."""
+    walls = [
+        [[-3.15, -4.0], [-2.85, -4.0], [-2.85, 2.5], [-3.15, 2.5]],
+        [[-0.15, -2.5], [0.15, -2.5], [0.15, 4.0], [-0.15, 4.0]],
+        [[2.85, -4.0], [3.15, -4.0], [3.15, 2.5], [2.85, 2.5]],
+    ]
+    obstacles = [{"polygon": w} for w in walls]
+    spec = World.model_validate({"bounds": [-6.0, -4.0, 6.0, 4.0], "obstacles": obstacles})
+    return StaticWorld.from_spec(spec)
+
+
+def test_a_chord_along_a_serpentine_keeps_pinned_corners_and_its_legs_clear_of_the_walls() -> None:
+    """The path winds round three wall ends. Resampled evenly to 20 way poses its legs cut
+    the corners so far that a robot following them would touch a wall (and the chord, pulled
+    straight from there and resampled every step, slides through the wall); laid
+    with pins every leg between two pins or ends lies in the free space that allows cutting
+    ``PIN_CUT_M`` of the margin, so the chord pulled straight between its pins keeps clear."""
+    serpentine = serpentine_world()
+    guidance = Guidance(serpentine, R)
+    path = guidance.path(np.array([-5.0, 2.5]), np.array([5.0, -2.5]))
+    walls = MultiPolygon([Polygon(v) for v in serpentine.polygons])
+    assert LineString(resample(path, 22)).distance(walls) < R - 0.1
+    poses, pinned = guidance.chord_along(path, 20)
+    assert poses.shape == (22, 2) and 3 <= pinned.sum() <= 12
+    assert all(any(np.allclose(p, v) for v in path) for p in poses[pinned])  # corners of it
+    stops = np.concatenate([poses[:1], poses[pinned], poses[-1:]])
+    legs = LineString(stops)
+    assert Guidance(serpentine, R, PIN_CUT_M).free.covers(legs)
+    assert legs.distance(walls) - R >= GUIDANCE_MARGIN_M - PIN_CUT_M - 1e-3
+
+
+def test_no_pins_where_nothing_static_is_in_the_way() -> None:
+    guidance = Guidance(world((0.0, 3.0, 0.5)), R)
+    path = guidance.path(np.array([-3.0, 0.0]), np.array([3.0, 0.0]))
+    assert not guidance.pins(path).any()
+    # A detour around something that is not static (here: a bent path in an empty box).
+    bent = np.array([[-3.0, 0.0], [0.0, 1.5], [3.0, 0.0]])
+    assert not guidance.pins(bent).any()

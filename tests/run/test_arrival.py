@@ -7,7 +7,8 @@ and 2, so seeds 3 and 4 are scenes no setting was chosen on), solved with each u
 defaults (predicted repulsion, guidance, deadlock resolution, the safety layer): every robot
 reaches its goal, and no two robots and no robot and obstacle touch (the metrics code, in
 continuous time). One crossing runs by default; the rest with ``-m slow``. The same with round
-posts added (``posts=``), seed 1, qp. And eight robots swapping two rooms through a door.
+posts added (``posts=``), seed 1, qp. And eight robots swapping two rooms through a door, and
+six crossing a room through a serpentine of thin walls.
 """
 
 from __future__ import annotations
@@ -103,6 +104,42 @@ def test_eight_robots_swap_rooms_through_a_door() -> None:
     path and fell back to the straight chord through the wall: two of eight stayed pinned
     there for the whole run with the qp update."""
     result = solve(parse_scenario(door_swap(8)), "qp")
+    m = result.metrics
+    missing = [r.name for r in result.robot_metrics if not r.reached]
+    assert m.collisions == 0 and m.min_clearance_m >= 0.0
+    assert m.success and not missing, f"{', '.join(missing)} did not arrive"
+
+
+def serpentine_swap(robots: int) -> dict:
+    """A 12 x 8 m room with three thin walls across it, their 1.5 m gaps at the top, bottom
+    and top in turn; half the Xaviers start at each end and go to the other, top and bottom
+    exchanged (a scene no generator makes)."""
+    half = robots // 2
+    ys = [-2.5 + 5.0 * k / (half - 1) for k in range(half)]
+    specs = []
+    for k in range(robots):
+        side, row = (-1.0, k) if k < half else (1.0, k - half)
+        heading = 0.0 if side < 0 else 3.1416
+        start, goal = [side * 5.0, ys[row], heading], [-side * 5.0, ys[half - 1 - row], heading]
+        specs.append(
+            {"name": f"r{k}", "model": "xavier", "priority": "auto", "start": start, "goal": goal}
+        )
+    walls = [[[-3.15, -4.0], [-2.85, -4.0], [-2.85, 2.5], [-3.15, 2.5]],
+             [[-0.15, -2.5], [0.15, -2.5], [0.15, 4.0], [-0.15, 4.0]],
+             [[2.85, -4.0], [3.15, -4.0], [3.15, 2.5], [2.85, 2.5]]]  # fmt: skip
+    return {
+        "name": f"serpentine-{robots}",
+        "time": {"dt": 0.1, "limit": 120.0},
+        "world": {"bounds": [-6.0, -4.0, 6.0, 4.0], "obstacles": [{"polygon": w} for w in walls]},
+        "robots": specs,
+    }
+
+
+def test_six_robots_wind_through_a_serpentine_of_thin_walls() -> None:
+    """Chords laid round the walls' ends keep those corners (pinned way poses). Before, the
+    elastic force and the resampling of every step pulled them across the 0.3 m walls within a
+    second: two of six robots drove up and down along a wall for the whole run."""
+    result = solve(parse_scenario(serpentine_swap(6)), "qp")
     m = result.metrics
     missing = [r.name for r in result.robot_metrics if not r.reached]
     assert m.collisions == 0 and m.min_clearance_m >= 0.0

@@ -64,7 +64,7 @@ from numpy.typing import NDArray
 
 from qpcoord.chords.chord import Chord
 from qpcoord.chords.forces import ChordParams, elastic_force, elastic_jacobian
-from qpcoord.geometry import Array, norms
+from qpcoord.geometry import Array, Mask, norms
 from qpcoord.world.obstacles import ObstacleField
 
 Coupling = Literal["chord", "pose"]
@@ -216,7 +216,7 @@ class Linearisation:
     normals: Array
     hard_normals: Array
     gap: Array
-    moving: Array
+    moving: Mask
     pattern: QpPattern
     at_rest: bool
 
