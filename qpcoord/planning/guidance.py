@@ -161,7 +161,7 @@ class Guidance:
         ends = [p for p in (Point(start), Point(goal)) if not self.free.covers(p)]
         if not ends:
             return Polygon()
-        bare = self._grown(0.0)
+        bare = self._bare
         regions = []
         for point in ends:
             clearance = min(self.margin_m, float(bare.distance(point))) - CLEARANCE_SLACK_M
@@ -177,27 +177,32 @@ class Guidance:
     def pins(self, path: Array) -> Mask:
         """Which interior vertices of ``path`` (P, 2) a chord laid along it keeps as pinned way
         poses (:class:`~qpcoord.chords.chord.Chord`): from its start, and then from each pin,
-        the farthest vertex whose straight segment from there lies in the free space -- the
-        obstacles grown by the radius plus ``PIN_CUT_M`` only, so that the legs may cut the
-        corners by up to that much and a rounded corner needs few pins. Where nothing static is
-        in the way, none. Only the static obstacles count: this is about walls, not robots.
+        the farthest vertex whose straight segment from there keeps its clearance, that is comes
+        no closer to the obstacles (grown by the radius) than ``PIN_CUT_M`` or than its nearer
+        end stands. A leg may so cut a rounded corner by up to ``margin - PIN_CUT_M`` (few pins
+        round a post), and a leg from a robot pressed against a wall may run along it, but no
+        leg crosses a wall. Where nothing static is in the way, none. Only the static obstacles
+        count: this is about walls, not robots.
         """
         pinned = np.zeros(path.shape[0], bool)
-        if path.shape[0] <= 2:
+        if path.shape[0] <= 2 or self._bare.is_empty:
             return pinned
-        free = self._pin_free
+        clearance = shapely.distance(self._bare, shapely.points(path))
         last, at = path.shape[0] - 1, 0
         while at < last:
             ahead = np.arange(at + 1, last + 1)
             lines = shapely.linestrings([[path[at], path[j]] for j in ahead])
-            seen = ahead[shapely.covers(free, lines)]
+            needed = np.minimum(PIN_CUT_M, np.minimum(clearance[at], clearance[ahead]))
+            kept = shapely.distance(self._bare, lines) >= needed - CLEARANCE_SLACK_M
+            seen = ahead[kept]
             at = int(seen.max()) if seen.size else at + 1
             pinned[at] = at < last
         return pinned
 
     @cached_property
-    def _pin_free(self) -> shapely.Geometry:
-        return Guidance(self.world, self.radius_m, PIN_CUT_M).free
+    def _bare(self) -> shapely.Geometry:
+        """The obstacles grown by the radius alone."""
+        return self._grown(0.0)
 
     def chord_along(self, path: Array, way_poses: int) -> tuple[Array, Mask]:
         """The ``way_poses + 2`` way poses of a chord laid along ``path`` (its ends included,

@@ -192,3 +192,16 @@ def test_no_pins_where_nothing_static_is_in_the_way() -> None:
     # A detour around something that is not static (here: a bent path in an empty box).
     bent = np.array([[-3.0, 0.0], [0.0, 1.5], [3.0, 0.0]])
     assert not guidance.pins(bent).any()
+
+
+def test_no_pins_on_a_detour_from_a_robot_pressed_against_a_wall() -> None:
+    """A robot pushed against a long wall, 2 cm from it, rerouted round a robot: its legs come
+    no closer to the wall than it stands, so nothing is pinned; its path through the door to
+    the other side of the wall is."""
+    guidance = Guidance(door_world(0.75), R)
+    face = -0.15 - R
+    start, goal = np.array([face - 0.02, -3.0]), np.array([face - 0.02, -1.5])
+    detour = np.array([start, [face - 0.6, -2.25], goal])
+    assert not guidance.pins(detour).any()
+    through = guidance.path(start, np.array([-face + 0.02, -3.0]))
+    assert guidance.pins(through).any()
