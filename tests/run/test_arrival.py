@@ -17,7 +17,7 @@ import itertools
 
 import pytest
 
-from qpcoord import parse_scenario, solve
+from qpcoord import RunResult, parse_scenario, solve
 from qpcoord.scenario.generate import scenario as generated
 
 FAMILIES = ("circle", "crossing", "corridor", "random")
@@ -28,9 +28,13 @@ def arrive(
     family: str, robots: int, seed: int, model: str | None, update: str, posts: int = 0
 ) -> None:
     result = solve(generated(family, robots, seed, model=model, posts=posts), update)
+    every_robot_home(result, f"{result.scenario.name} ({model or 'mixed'}) {update}")
+
+
+def every_robot_home(result: RunResult, where: str) -> None:
+    """No contact (continuous time, robots and obstacles) and every robot at its goal."""
     m = result.metrics
     missing = [r.name for r in result.robot_metrics if not r.reached]
-    where = f"{result.scenario.name} ({model or 'mixed'}) {update}"
     assert m.collisions == 0 and m.min_clearance_m >= 0.0, f"{where}: {m.collisions} contacts"
     assert m.success and not missing, f"{where}: {', '.join(missing)} did not arrive"
 
@@ -75,6 +79,16 @@ def test_every_robot_arrives_without_contact_among_posts_with_the_qp_update(
     arrive(family, robots, 1, model, "qp", posts=POSTS[family][robots])
 
 
+def room(name: str, limit_s: float, walls: list, robots: list[dict]) -> dict:
+    """A scenario of ``robots`` in a 12 x 8 m room with the given wall polygons."""
+    return {
+        "name": name,
+        "time": {"dt": 0.1, "limit": limit_s},
+        "world": {"bounds": [-6.0, -4.0, 6.0, 4.0], "obstacles": [{"polygon": w} for w in walls]},
+        "robots": robots,
+    }
+
+
 def door_swap(robots: int) -> dict:
     """Two rooms, a wall between them with a 1.5 m door: half the Xaviers start in each room,
     in two columns, and go to the other room's (a scene no generator makes)."""
@@ -90,12 +104,7 @@ def door_swap(robots: int) -> dict:
         )
     walls = [[[-0.15, -4.0], [0.15, -4.0], [0.15, -0.75], [-0.15, -0.75]],
              [[-0.15, 0.75], [0.15, 0.75], [0.15, 4.0], [-0.15, 4.0]]]  # fmt: skip
-    return {
-        "name": f"door-{robots}",
-        "time": {"dt": 0.1, "limit": 90.0},
-        "world": {"bounds": [-6.0, -4.0, 6.0, 4.0], "obstacles": [{"polygon": w} for w in walls]},
-        "robots": specs,
-    }
+    return room(f"door-{robots}", 90.0, walls, specs)
 
 
 def test_eight_robots_swap_rooms_through_a_door() -> None:
@@ -103,11 +112,7 @@ def test_eight_robots_swap_rooms_through_a_door() -> None:
     through the door (guidance leads it out of the margin first). Before, its reroute had no
     path and fell back to the straight chord through the wall: two of eight stayed pinned
     there for the whole run with the qp update."""
-    result = solve(parse_scenario(door_swap(8)), "qp")
-    m = result.metrics
-    missing = [r.name for r in result.robot_metrics if not r.reached]
-    assert m.collisions == 0 and m.min_clearance_m >= 0.0
-    assert m.success and not missing, f"{', '.join(missing)} did not arrive"
+    every_robot_home(solve(parse_scenario(door_swap(8)), "qp"), "door-8 qp")
 
 
 def serpentine_swap(robots: int) -> dict:
@@ -127,20 +132,11 @@ def serpentine_swap(robots: int) -> dict:
     walls = [[[-3.15, -4.0], [-2.85, -4.0], [-2.85, 2.5], [-3.15, 2.5]],
              [[-0.15, -2.5], [0.15, -2.5], [0.15, 4.0], [-0.15, 4.0]],
              [[2.85, -4.0], [3.15, -4.0], [3.15, 2.5], [2.85, 2.5]]]  # fmt: skip
-    return {
-        "name": f"serpentine-{robots}",
-        "time": {"dt": 0.1, "limit": 120.0},
-        "world": {"bounds": [-6.0, -4.0, 6.0, 4.0], "obstacles": [{"polygon": w} for w in walls]},
-        "robots": specs,
-    }
+    return room(f"serpentine-{robots}", 120.0, walls, specs)
 
 
 def test_six_robots_wind_through_a_serpentine_of_thin_walls() -> None:
     """Chords laid round the walls' ends keep those corners (pinned way poses). Before, the
     elastic force and the resampling of every step pulled them across the 0.3 m walls within a
     second: two of six robots drove up and down along a wall for the whole run."""
-    result = solve(parse_scenario(serpentine_swap(6)), "qp")
-    m = result.metrics
-    missing = [r.name for r in result.robot_metrics if not r.reached]
-    assert m.collisions == 0 and m.min_clearance_m >= 0.0
-    assert m.success and not missing, f"{', '.join(missing)} did not arrive"
+    every_robot_home(solve(parse_scenario(serpentine_swap(6)), "qp"), "serpentine-6 qp")
