@@ -14,7 +14,7 @@ from qpcoord.chords.forces import ChordParams, elastic_force, force_residual, re
 from qpcoord.geometry import Array
 from qpcoord.updates.force import ForceUpdate
 from qpcoord.updates.qp import ChordQp, ChordQpData, QpSettings, QpUpdate
-from qpcoord.updates.qp.chord_qp import QpPattern
+from qpcoord.updates.qp.chord_qp import Linearisation, QpPattern
 from qpcoord.updates.qp.solvers import OSQP_EPS, OSQP_MAX_ITER, OsqpBackend, QpResult
 from qpcoord.world.obstacles import ObstacleField
 from tests.conftest import PAPER, scenario_dict
@@ -254,9 +254,21 @@ def test_a_chord_at_rest_keeps_its_poses_without_a_solve() -> None:
 
     update = QpUpdate()
     update.backend = Counting()
+    linearised = 0
+    linearise = ChordQp.linearise
+
+    def counted(self: ChordQp, chord: Chord, field: ObstacleField) -> Linearisation:
+        nonlocal linearised
+        linearised += 1
+        return linearise(self, chord, field)
+
     before = straight.poses.copy()
-    update.update(straight, ObstacleField(), PARAMS, 3)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(ChordQp, "linearise", counted)
+        update.update(straight, ObstacleField(), PARAMS, 3)
     assert Counting.calls == 0
+    # The first iteration finds it at rest; the other two would find the same chord.
+    assert (linearised, update.at_rest) == (1, 3)
     np.testing.assert_array_equal(straight.poses, before)
     near = ObstacleField(disc_centres=np.array([[2.5, 0.5]]), disc_radii_m=np.array([0.3]))
     assert not qp.build(straight, near).at_rest

@@ -8,7 +8,8 @@ would leave a robot with a stale plan exactly when its surroundings are hardest.
 
 A chord at rest (``Linearisation.at_rest``: no net force, the hard clearance kept) solves its QP
 with the zero step, so it is left as it is without building the QP -- in a crowd, every
-robot with nothing in range and a straight chord.
+robot with nothing in range and a straight chord -- and the sampling time's remaining
+iterations, which would find the same chord in the same field, are not run.
 """
 
 from __future__ import annotations
@@ -50,12 +51,14 @@ class QpUpdate:
     ) -> UpdateReport:
         failures = 0
         qp = self._problem(chord, field, params)
-        for _ in range(iterations):
+        for k in range(iterations):
             start = time.perf_counter()
             at = qp.linearise(chord, field)
             if at.at_rest:
-                self.at_rest += 1
-                continue
+                # The zero step leaves the chord, the field and so every later iteration's
+                # linearisation as they are: the rest of them find it at rest too.
+                self.at_rest += iterations - k
+                break
             result = self.backend.solve(qp, qp.qp_of(at))
             if result.found and result.x is not None:
                 step = qp.step(result.x)
