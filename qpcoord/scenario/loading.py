@@ -162,6 +162,24 @@ def _control_points(model_name: str) -> set[str]:
     return {c.name.removeprefix(CONTROL_POINT_PREFIX) for c in arm.control_points}
 
 
+def _check_polygon(source: str, at: str, vertices: list[list[float]]) -> None:
+    """A polygon encloses an area and its boundary does not cross itself: the distances, the
+    even-odd inside test and the guidance's buffers all take it as a simple polygon (a bow tie
+    would be two triangles to one and something else to another)."""
+    if abs(polygon_area(np.asarray(vertices, float))) < 1e-12:
+        raise ScenarioError(source, at, "polygon has zero area")
+    from shapely.geometry import Polygon
+    from shapely.validation import explain_validity
+
+    polygon = Polygon(vertices)
+    if not polygon.is_valid:
+        # explain_validity names the fault and a point of it, e.g. "Self-intersection[1 0.5]".
+        reason, _, where = explain_validity(polygon).partition("[")
+        xy = [f"{float(v):.3f}" for v in where.rstrip("]").split()]
+        point = f" at ({', '.join(xy)})" if xy else ""
+        raise ScenarioError(source, at, f"polygon is not simple: {reason.strip().lower()}{point}")
+
+
 def check_scenario(scenario: Scenario, source: str) -> None:
     """The checks beyond the schema: catalog models, names, and a feasible start and goal."""
     solver = scenario.method.qp_solver
@@ -175,8 +193,8 @@ def check_scenario(scenario: Scenario, source: str) -> None:
             )
     xmin, ymin, xmax, ymax = scenario.world.bounds
     for k, obstacle in enumerate(scenario.world.obstacles):
-        if obstacle.polygon is not None and abs(polygon_area(np.asarray(obstacle.polygon))) < 1e-12:
-            raise ScenarioError(source, f"world.obstacles[{k}].polygon", "polygon has zero area")
+        if obstacle.polygon is not None:
+            _check_polygon(source, f"world.obstacles[{k}].polygon", obstacle.polygon)
     names: set[str] = set()
     for i, robot in enumerate(scenario.robots):
         at = f"robots[{i}]"

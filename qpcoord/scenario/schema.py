@@ -71,7 +71,8 @@ class Circle(Model):
 
 
 class Obstacle(Model):
-    """A static obstacle: exactly one of ``circle`` or ``polygon`` (vertices in m, >= 3)."""
+    """A static obstacle: exactly one of ``circle`` or ``polygon`` (vertices in m, >= 3; a
+    simple polygon, whose edges do not cross)."""
 
     circle: Circle | None = None
     polygon: Annotated[list[Vec2], Field(min_length=3, max_length=MAX_POLYGON_VERTICES)] | None = (

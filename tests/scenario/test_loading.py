@@ -139,6 +139,16 @@ REJECTED = {
         "world.obstacles[0].polygon",
         "zero area",
     ),
+    "polygon whose edges cross": (
+        _with(("world", "obstacles"), [{"polygon": [[0, -0.5], [2, 1.5], [2, -0.5], [0, 0.8]]}]),
+        "world.obstacles[0].polygon",
+        "not simple: self-intersection at (0.788, 0.288)",
+    ),
+    "polygon touching itself": (
+        _with(("world", "obstacles"), [{"polygon": [[0, 0], [2, 0], [2, 2], [1, 0], [0, 2]]}]),
+        "world.obstacles[0].polygon",
+        "not simple: ring self-intersection at (1.000, 0.000)",
+    ),
     "arm on a base": (
         _with(("robots", 1, "start"), {"base": [0.0, -3.0, 1.57], "arm": [0.0]}),
         "robots[1].start.arm",
