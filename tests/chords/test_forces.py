@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from qpcoord.chords.chord import Chord, Modification
-from qpcoord.chords.forces import ChordParams, elastic_force, force_residual, repulsive_force
+from qpcoord.chords.forces import (
+    ChordParams,
+    elastic_force,
+    elastic_jacobian,
+    elastic_jacobian_entries,
+    force_residual,
+    repulsive_force,
+)
 from qpcoord.updates.force import ForceUpdate
 from qpcoord.world.obstacles import ObstacleField
 
@@ -25,6 +32,39 @@ def test_any_collinear_ordered_chord_is_in_elastic_equilibrium() -> None:
     s = np.array([0.0, 0.05, 0.4, 0.45, 0.9, 1.0])
     pts = np.stack([2.0 * s, -1.0 + 3.0 * s], axis=1)
     np.testing.assert_allclose(elastic_force(pts, 1.0), 0.0, atol=1e-14)
+
+
+def bent_points(count: int, seed: int) -> np.ndarray:
+    """A chord of ``count`` points from (0, 0) to (5, 1), bent and unevenly spaced."""
+    rng = np.random.default_rng(seed)
+    s = np.sort(rng.uniform(0.0, 1.0, count))
+    s[0], s[-1] = 0.0, 1.0
+    return np.stack([5.0 * s, s + 0.4 * rng.normal(size=count)], axis=1)
+
+
+def test_the_elastic_jacobian_matches_central_differences_of_eq2() -> None:
+    """``d ef^j / d p^{j-1}, d p^j, d p^{j+1}`` against central differences of Eq. 2, the
+    weights ``w_j`` differentiated too (step 1e-6 m: truncation ~1e-12, rounding ~1e-10)."""
+    pts, k_c, h = bent_points(9, 0), 2.5, 1e-6
+    J = elastic_jacobian(pts, k_c)
+    for j in range(pts.shape[0] - 2):
+        for k, node in enumerate((j, j + 1, j + 2)):
+            for d in range(2):
+                plus, minus = pts.copy(), pts.copy()
+                plus[node, d] += h
+                minus[node, d] -= h
+                column = (elastic_force(plus, k_c)[j] - elastic_force(minus, k_c)[j]) / (2 * h)
+                np.testing.assert_allclose(J[j, k, :, d], column, atol=1e-8)
+
+
+def test_the_jacobians_flat_entries_are_its_entries_bit_for_bit() -> None:
+    """What the chord QP's Hessian is built from is :func:`elastic_jacobian` exactly, also where
+    way poses coincide (zero legs)."""
+    for pts in (bent_points(22, 1), np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [1.0, 0.0]])):
+        J = elastic_jacobian(pts, 1.7)
+        for b, block in enumerate(elastic_jacobian_entries(pts, 1.7)):
+            flat = np.stack(block, axis=1).reshape(-1, 2, 2)
+            assert flat.tobytes() == J[:, b].tobytes()
 
 
 def test_repulsion_matches_eq3_and_vanishes_at_and_beyond_range() -> None:

@@ -63,7 +63,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from qpcoord.chords.chord import Chord
-from qpcoord.chords.forces import ChordParams, elastic_force, elastic_jacobian
+from qpcoord.chords.forces import ChordParams, elastic_force, elastic_jacobian_entries
 from qpcoord.geometry import Array, Mask, norms
 from qpcoord.world.obstacles import ObstacleField
 
@@ -266,22 +266,29 @@ class ChordQp:
         """
         p, s, M = self.params, self.settings, self.M
         if s.coupling == "chord":
-            J = elastic_jacobian(points, p.k_c)
-            d00, d11 = -J[:, 1, 0, 0], -J[:, 1, 1, 1]
-            d01 = -0.5 * (J[:, 1, 0, 1] + J[:, 1, 1, 0])
-            off = -0.5 * (J[:-1, 2] + np.swapaxes(J[1:, 0], 1, 2))
+            # The symmetric part of the Jacobian: its diagonal blocks ``J^j_j`` and the upper
+            # off-diagonal blocks ``o^j = (J^j_{j+1} + (J^{j+1}_j)^T) / 2``, negated.
+            before, here, after = elastic_jacobian_entries(points, p.k_c)
+            d00, d11 = -here[0], -here[3]
+            d01 = -0.5 * (here[1] + here[2])
+            o = [
+                -0.5 * (after[rs][:-1] + before[sr][1:])
+                for rs, sr in ((0, 0), (1, 2), (2, 1), (3, 3))
+            ]
+            off = np.stack(o, axis=1)
         else:
             d00, d11, d01 = np.full(M, p.k_c), np.full(M, p.k_c), np.zeros(M)
-            off = np.zeros((M - 1, 2, 2))
+            off = np.zeros((M - 1, 4))
         # Gershgorin: a row's diagonal must cover the magnitudes of its off-diagonal entries --
         # its own block's, the block to the next way pose's (row of ``o``) and the block to the
-        # previous one's (column of ``o``, the lower triangle being ``o^T``).
+        # previous one's (column of ``o``, the lower triangle being ``o^T``). ``off`` holds each
+        # ``o`` as its entries 00, 01, 10, 11.
         a = np.abs(off)
         row0, row1 = np.abs(d01), np.abs(d01)
-        row0[:-1] += a[:, 0, 0] + a[:, 0, 1]
-        row1[:-1] += a[:, 1, 0] + a[:, 1, 1]
-        row0[1:] += a[:, 0, 0] + a[:, 1, 0]
-        row1[1:] += a[:, 0, 1] + a[:, 1, 1]
+        row0[:-1] += a[:, 0] + a[:, 1]
+        row1[:-1] += a[:, 2] + a[:, 3]
+        row0[1:] += a[:, 0] + a[:, 2]
+        row1[1:] += a[:, 1] + a[:, 3]
         d00 = d00 + np.maximum(row0 - d00, 0.0)
         d11 = d11 + np.maximum(row1 - d11, 0.0)
         mu_t = s.tangent_damping if s.tangent_damping is not None else 1.0 / p.alpha
