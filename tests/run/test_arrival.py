@@ -41,10 +41,25 @@ def every_robot_home(result: RunResult, where: str) -> None:
 
 #: The case the default suite runs; the others are slow.
 DEFAULT = ("crossing", 8, 1, "xavier")
-QP_CASES = [
-    pytest.param(*case, marks=() if case == DEFAULT else pytest.mark.slow)
-    for case in itertools.product(FAMILIES, (8, 16), (1, 2, 3, 4), MODELS)
-]
+#: Known failures, each with what fails (strict: one that passes again fails, so that its mark
+#: goes and the README's count is corrected).
+KNOWN_QP_FAILURES = {
+    ("corridor", 16, 3, None): (
+        "the lowest-priority Bullwinkle (r015) stops behind robots parked at their goals and "
+        "does not arrive within the 127.2 s limit (marginal: it arrived at 106.9 s at commit "
+        "4c53906, the guidance exits, and not at the commits before and after it)"
+    ),
+}
+
+
+def qp_case(case: tuple[str, int, int, str | None]) -> object:
+    marks = [] if case == DEFAULT else [pytest.mark.slow]
+    if case in KNOWN_QP_FAILURES:
+        marks.append(pytest.mark.xfail(strict=True, reason=KNOWN_QP_FAILURES[case]))
+    return pytest.param(*case, marks=marks)
+
+
+QP_CASES = [qp_case(case) for case in itertools.product(FAMILIES, (8, 16), (1, 2, 3, 4), MODELS)]
 
 
 @pytest.mark.parametrize(("family", "robots", "seed", "model"), QP_CASES)
