@@ -56,6 +56,22 @@ def elastic_force(points: Array, k_c: float | Array) -> Array:
     return np.asarray(k_c * (w * (nxt - prev) - (here - prev)))
 
 
+def _weight_derivatives(points: Array) -> tuple[Array, Array, tuple[Array, Array, Array]]:
+    """What :func:`elastic_jacobian` is made of: ``w`` (N-2, 1), ``c = p^{j+1} - p^{j-1}``
+    (N-2, D), and ``d w / d p^{j-1}, d p^j, d p^{j+1}`` (N-2, D) each."""
+    prev, here, nxt = points[:-2], points[1:-1], points[2:]
+    va, vb = here - prev, nxt - here
+    a = norms(va, keepdims=True)
+    b = norms(vb, keepdims=True)
+    total = np.maximum(a + b, 1e-12)
+    ua = va / np.maximum(a, 1e-12)
+    ub = vb / np.maximum(b, 1e-12)
+    dw_prev = -(b / total**2) * ua
+    dw_here = (b * ua + a * ub) / total**2
+    dw_next = -(a / total**2) * ub
+    return a / total, nxt - prev, (dw_prev, dw_here, dw_next)
+
+
 def elastic_jacobian(points: Array, k_c: float) -> Array:
     r"""Exact Jacobian of Eq. 2, ``d ef^j / d p^{j-1}, d p^j, d p^{j+1}``: (N-2, 3, D, D).
 
@@ -72,18 +88,8 @@ def elastic_jacobian(points: Array, k_c: float) -> Array:
         \frac{\partial ef}{\partial p^{j}} = k_c\left(-I + c\,\partial_j w^T\right),\
         \frac{\partial ef}{\partial p^{j+1}} = k_c\left(w I + c\,\partial_{j+1} w^T\right)
     """
-    prev, here, nxt = points[:-2], points[1:-1], points[2:]
-    va, vb = here - prev, nxt - here
-    a = norms(va, keepdims=True)
-    b = norms(vb, keepdims=True)
-    total = np.maximum(a + b, 1e-12)
-    ua = va / np.maximum(a, 1e-12)
-    ub = vb / np.maximum(b, 1e-12)
-    w = (a / total)[..., None]
-    c = (nxt - prev)[..., :, None]
-    dw_prev = -(b / total**2) * ua
-    dw_here = (b * ua + a * ub) / total**2
-    dw_next = -(a / total**2) * ub
+    w, c, (dw_prev, dw_here, dw_next) = _weight_derivatives(points)
+    w, c = w[..., None], c[..., :, None]
     eye = np.eye(points.shape[1])
     blocks = np.stack(
         [
@@ -101,18 +107,8 @@ def elastic_jacobian_entries(points: Array, k_c: float) -> tuple[tuple[Array, ..
     ``d p^j`` and ``d p^{j+1}`` (planar points), each block's entries ``00, 01, 10, 11``, (N-2,)
     each. The chord QP builds its Hessian from them every iteration; the (N-2, 3, 2, 2) array
     costs more to assemble than its arithmetic at a chord's size."""
-    prev, here, nxt = points[:-2], points[1:-1], points[2:]
-    va, vb = here - prev, nxt - here
-    a = norms(va, keepdims=True)
-    b = norms(vb, keepdims=True)
-    total = np.maximum(a + b, 1e-12)
-    ua = va / np.maximum(a, 1e-12)
-    ub = vb / np.maximum(b, 1e-12)
-    w = (a / total)[:, 0]
-    c0, c1 = nxt[:, 0] - prev[:, 0], nxt[:, 1] - prev[:, 1]
-    dw_prev = -(b / total**2) * ua
-    dw_here = (b * ua + a * ub) / total**2
-    dw_next = -(a / total**2) * ub
+    w, c, (dw_prev, dw_here, dw_next) = _weight_derivatives(points)
+    w, c0, c1 = w[:, 0], c[:, 0], c[:, 1]
 
     def block(diagonal: Array, zero: Array | float, dw: Array) -> tuple[Array, ...]:
         # k_c (diagonal I + c dw^T), summed in elastic_jacobian's order: I's entry first.
