@@ -64,7 +64,8 @@ them to); a planner with too few slots for them is rebuilt with twice as many, u
 counted in ``planner_obstacles_dropped``.
 
 Each solver is built once per shape (models of the level, ``N``, obstacle slots), with
-``expand=True`` and parameters for everything that changes. Both solvers are bounded by
+``expand=True`` and parameters for everything that changes, and shared by every planner of that
+shape in the process. Both solvers are bounded by
 iterations only (``max_iter`` cold, ``WARM_MAX_ITER`` warm), never by CPU or wall time, so the
 plan does not depend on the machine's speed or load. A solve every solver fails never raises:
 the caller keeps its last plan (or stops the robot) and counts the failure.
@@ -73,10 +74,11 @@ the caller keeps its last plan (or stops the robot) and counts the failure.
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cache
-from typing import Any
+from typing import Any, TypeVar
 
 import casadi as ca
 import numpy as np
@@ -137,6 +139,32 @@ def nlp_solver(name: str, plugin: str, problem: dict[str, Any], options: dict[st
     solver = ca.nlpsol(name, plugin, problem, options)
     pin_casadi_blas()
     return solver
+
+
+_T = TypeVar("_T")
+#: NLPs and solvers built, by shape and part, most recently used last (:func:`_shared`).
+_BUILT: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
+#: How many of them a process keeps.
+BUILT_KEPT = 64
+
+
+def _shared(shape: tuple[Any, ...], part: str, build: Callable[[], _T]) -> _T:
+    """``part`` (an NLP or one of its solvers) of a planner of ``shape`` -- its models, step,
+    walls, settings and slots, everything the NLP is built from -- built by ``build`` the first
+    time it is asked for and shared from then on, by every planner of that shape in the process
+    (the levels of one robot model, the runs of a batch worker or a test session). A solver's
+    output depends only on its inputs, never on the solves it did before, so sharing it changes
+    no plan (tested). Building a planner's NLP and its two solvers takes as long as some thirty
+    of its solves. The least recently used beyond :data:`BUILT_KEPT` are let go."""
+    key = (*shape, part)
+    if key in _BUILT:
+        _BUILT.move_to_end(key)
+    else:
+        _BUILT[key] = build()
+        while len(_BUILT) > BUILT_KEPT:
+            _BUILT.popitem(last=False)
+    built: _T = _BUILT[key]
+    return built
 
 
 def ipopt_options(settings: PlannerSettings, *, warm: bool) -> dict[str, Any]:
@@ -269,18 +297,27 @@ class LevelPlanner:
 
     def _build(self) -> None:
         """The NLP with hard clearances and its two Fatrop (or IPOPT) solvers; the relaxed NLP
-        and the rescuer are built when first needed."""
+        and the rescuer are built when first needed. All of them are shared with every planner
+        of the same shape (:func:`_shared`)."""
         s = self.settings
-        self._hard = self._nlp(soft=False)
-        self._warm = nlp_solver("level_warm", s.nlp_solver, self._hard.problem,
-                                self._options(self._hard, warm=True))  # fmt: skip
-        self._cold = nlp_solver("level", s.nlp_solver, self._hard.problem,
-                                self._options(self._hard, warm=False))  # fmt: skip
+        self._hard = self._shared("hard", lambda: self._nlp(soft=False))
+        self._warm = self._shared("warm", lambda: nlp_solver(
+            "level_warm", s.nlp_solver, self._hard.problem, self._options(self._hard, warm=True)
+        ))  # fmt: skip
+        self._cold = self._shared("cold", lambda: nlp_solver(
+            "level", s.nlp_solver, self._hard.problem, self._options(self._hard, warm=False)
+        ))  # fmt: skip
         self._soft: _Nlp | None = None
         self._relaxer: Any = None
         self._rescuer: Any = None
         self._shift_maps: dict[tuple[str, int], Index] = {}
         self._duals: tuple[Array, Array] | None = None
+
+    def _shared(self, part: str, build: Callable[[], _T]) -> _T:
+        """``part`` of this planner's shape, built by ``build`` unless it was built before."""
+        shape = (self.models, self.step_s, tuple(float(b) for b in self.bounds),
+                 self.settings, self.slots, self.edge_slots)  # fmt: skip
+        return _shared(shape, part, build)
 
     def _options(self, nlp: _Nlp, *, warm: bool) -> dict[str, Any]:
         """The level's solver's options for ``nlp`` (Fatrop needs to know its equality rows)."""
@@ -415,14 +452,17 @@ class LevelPlanner:
         """The solver of an attempt: ``warm`` and ``cold`` on the NLP; ``relaxed``, the level's
         solver on the relaxed NLP, and (with Fatrop) ``rescue``, IPOPT on it -- built on first
         use: most levels never need them."""
+        s = self.settings
         if attempt == "relaxed" and self._relaxer is None:
             soft = self._relaxed()
-            options = self._options(soft, warm=False)
-            self._relaxer = nlp_solver("level_relaxed", self.settings.nlp_solver, soft.problem,
-                                       options)  # fmt: skip
+            self._relaxer = self._shared("relaxed", lambda: nlp_solver(
+                "level_relaxed", s.nlp_solver, soft.problem, self._options(soft, warm=False)
+            ))  # fmt: skip
         if attempt == "rescue" and self._rescuer is None:
-            options = ipopt_options(self.settings, warm=False)
-            self._rescuer = nlp_solver("level_ipopt", "ipopt", self._relaxed().problem, options)
+            soft = self._relaxed()
+            self._rescuer = self._shared("rescue", lambda: nlp_solver(
+                "level_ipopt", "ipopt", soft.problem, ipopt_options(s, warm=False)
+            ))  # fmt: skip
         solvers = {
             "warm": self._warm, "cold": self._cold, "relaxed": self._relaxer,
             "rescue": self._rescuer,
@@ -432,7 +472,7 @@ class LevelPlanner:
     def _relaxed(self) -> _Nlp:
         """The relaxed NLP, built on first use."""
         if self._soft is None:
-            self._soft = self._nlp(soft=True)
+            self._soft = self._shared("soft", lambda: self._nlp(soft=True))
         return self._soft
 
     def _fit(self, discs: int, edges: int) -> None:

@@ -1,5 +1,6 @@
 """Plans do not depend on the machine: no time limit inside Fatrop or IPOPT, the same plan bit
-for bit whether the machine is idle or busy, and in another process."""
+for bit whether the machine is idle or busy, in another process, and whatever the solvers shared
+between planners solved before."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import numpy as np
 import pytest
 import threadpoolctl
 
+from qpcoord.planning import nlp
 from qpcoord.planning.nlp import LevelPlanner, fatrop_options, ipopt_options
 from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
 from qpcoord.planning.threads import CASADI_BLAS_THREADS
@@ -99,6 +101,28 @@ def test_the_same_plans_in_another_process() -> None:
     assert proc.returncode == 0, proc.stderr.decode()[-2000:]
     there = np.frombuffer(proc.stdout, dtype=here.dtype).reshape(here.shape)
     assert np.array_equal(here, there)
+
+
+def test_planners_of_one_shape_share_their_solvers_and_the_plans_do_not_change(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A planner takes the NLP and solvers built for a planner of the same shape before it;
+    one of another shape (more slots) gets its own. The plans are those of planners that each
+    build their own, bit for bit, though the shared solvers have solved other problems first
+    (a solver whose output depended on its earlier solves would fail this)."""
+    models = (CATALOG["scout2"],)
+    first = LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=KNOTS, obstacle_slots=1))
+    same = LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=KNOTS, obstacle_slots=1))
+    wider = LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=KNOTS, obstacle_slots=2))
+    assert same._warm is first._warm and same._cold is first._cold and same._hard is first._hard
+    assert wider._warm is not first._warm and wider._hard is not first._hard
+
+    level_plans()  # the shared solvers solve four problems ...
+    shared = level_plans()  # ... before a new planner takes them
+    with monkeypatch.context() as m:
+        m.setattr(nlp, "_shared", lambda shape, part, build: build())
+        own = level_plans()
+    assert np.array_equal(shared, own)
 
 
 def test_casadis_blas_is_held_to_one_thread_once_a_planner_is_built() -> None:
