@@ -75,7 +75,9 @@ class Guidance:
         xmin, ymin, xmax, ymax = (float(b) for b in self.world.bounds)
         r = self.radius_m
         space = box(xmin + r, ymin + r, xmax - r, ymax - r).difference(self.obstacles)
-        return space.buffer(TOLERANCE_M)
+        free = space.buffer(TOLERANCE_M)
+        shapely.prepare(free)  # every query of a route asks it whether it covers a line
+        return free
 
     @cached_property
     def corners(self) -> Array:
@@ -123,7 +125,10 @@ class Guidance:
         pairs = [(i, j) for i in range(len(nodes)) for j in range(i + 1, len(nodes))]
         lines = shapely.linestrings([[nodes[i], nodes[j]] for i, j in pairs])
         from_ends = np.array([i < 2 for i, _ in pairs])
-        visible = np.where(from_ends, shapely.covers(loose, lines), shapely.covers(free, lines))
+        shapely.prepare(loose)
+        visible = np.empty(len(pairs), bool)
+        visible[from_ends] = shapely.covers(loose, lines[from_ends])
+        visible[~from_ends] = shapely.covers(free, lines[~from_ends])
         for (i, j), ok in zip(pairs, visible, strict=True):
             if ok:
                 graph.add_edge(i, j, weight=float(np.linalg.norm(nodes[i] - nodes[j])))
