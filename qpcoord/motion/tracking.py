@@ -36,6 +36,7 @@ to move. The control :math:`u = u_r - K(v_r) e` is then saturated by the drive's
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cache
 
 import control as ct
 import numpy as np
@@ -103,6 +104,13 @@ class LqrSchedule:
 
     @classmethod
     def for_model(cls, model: RobotModel) -> LqrSchedule:
+        """The model's schedule: computed once per model in a process (21 LQR solves; every
+        tracker of the model shares it, read-only)."""
+        return _schedule_of(model)
+
+    @classmethod
+    def computed(cls, model: RobotModel) -> LqrSchedule:
+        """The schedule of ``model``, from ``control.lqr`` at every grid speed."""
         Q = np.diag(1.0 / ERROR_SCALE**2)
         R = np.diag(
             1.0 / (INPUT_FRACTION * np.array([model.v_max_mps, model.omega_max_radps])) ** 2
@@ -113,6 +121,8 @@ class LqrSchedule:
         )
         speeds = np.unique(speeds)
         gains = np.stack([ct.lqr(*error_dynamics(float(v)), Q, R)[0] for v in speeds])
+        speeds.setflags(write=False)
+        gains.setflags(write=False)
         return cls(speeds=speeds, gains=gains)
 
     def gain(self, v_ref: float) -> Array:
@@ -121,6 +131,11 @@ class LqrSchedule:
         v = float(np.clip(v, self.speeds[0], self.speeds[-1]))
         flat = [np.interp(v, self.speeds, self.gains[:, i, j]) for i in range(2) for j in range(3)]
         return np.asarray(flat).reshape(2, 3)
+
+
+@cache
+def _schedule_of(model: RobotModel) -> LqrSchedule:
+    return LqrSchedule.computed(model)
 
 
 @dataclass

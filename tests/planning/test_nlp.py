@@ -12,7 +12,12 @@ from qpcoord.geometry import polygon_distance
 from qpcoord.motion.base import BaseState
 from qpcoord.motion.plan import Plan
 from qpcoord.motion.tracked import TrackedBase
-from qpcoord.motion.tracking import UnicycleTracker, closed_loop_response, tracking_error
+from qpcoord.motion.tracking import (
+    LqrSchedule,
+    UnicycleTracker,
+    closed_loop_response,
+    tracking_error,
+)
 from qpcoord.planning.levels import LevelPlanners, PlanningRobot, ReplanCounts, replan
 from qpcoord.planning.nlp import LevelPlanner, SolveStats
 from qpcoord.planning.problem import NlpSolver, Obstacles, PlannerSettings, reference_path
@@ -310,6 +315,18 @@ def test_the_gain_schedule_stays_finite_at_rest() -> None:
     for v in (0.0, 1e-6, -1e-6, 0.05, 0.5, -0.5):
         K = schedule.gain(v)
         assert np.all(np.isfinite(K)) and abs(K[1, 1]) > 0.0  # still steers toward the path
+
+
+def test_the_trackers_of_one_model_share_its_gain_schedule_read_only() -> None:
+    """Computed once per model (21 LQR solves), the same as computed afresh, and not writable:
+    a tracker that changed it would change every other tracker of the model."""
+    model = CATALOG["scout2"]
+    first, second = UnicycleTracker(model).schedule, UnicycleTracker(model).schedule
+    assert first is second and UnicycleTracker(CATALOG["bullwinkle"]).schedule is not first
+    fresh = LqrSchedule.computed(model)
+    assert np.array_equal(first.gains, fresh.gains) and np.array_equal(first.speeds, fresh.speeds)
+    with pytest.raises(ValueError, match="read-only"):
+        first.gains[0, 0, 0] = 0.0
 
 
 @cache
