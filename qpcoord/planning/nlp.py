@@ -65,7 +65,7 @@ counted in ``planner_obstacles_dropped``.
 
 Each solver is built once per shape (models of the level, ``N``, obstacle slots), with
 ``expand=True`` and parameters for everything that changes, and shared by every planner of that
-shape in the process. Both solvers are bounded by
+shape in the thread. Both solvers are bounded by
 iterations only (``max_iter`` cold, ``WARM_MAX_ITER`` warm), never by CPU or wall time, so the
 plan does not depend on the machine's speed or load. A solve every solver fails never raises:
 the caller keeps its last plan (or stops the robot) and counts the failure.
@@ -73,6 +73,7 @@ the caller keeps its last plan (or stops the robot) and counts the failure.
 
 from __future__ import annotations
 
+import threading
 import time
 from collections import OrderedDict
 from collections.abc import Callable
@@ -142,29 +143,35 @@ def nlp_solver(name: str, plugin: str, problem: dict[str, Any], options: dict[st
 
 
 _T = TypeVar("_T")
-#: NLPs and solvers built, by shape and part, most recently used last (:func:`_shared`).
-_BUILT: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
-#: How many of them a process keeps.
+#: Per thread, the NLPs and solvers built, by shape and part, most recently used last
+#: (:func:`_shared`).
+_BUILT = threading.local()
+#: How many of them a thread keeps.
 BUILT_KEPT = 64
 
 
 def _shared(shape: tuple[Any, ...], part: str, build: Callable[[], _T]) -> _T:
     """``part`` (an NLP or one of its solvers) of a planner of ``shape`` -- its models, step,
     walls, settings and slots, everything the NLP is built from -- built by ``build`` the first
-    time it is asked for and shared from then on, by every planner of that shape in the process
+    time it is asked for and shared from then on, by every planner of that shape in the thread
     (the levels of one robot model, the runs of a batch worker or a test session). A solver's
     output depends only on its inputs, never on the solves it did before, so sharing it changes
     no plan (tested). Building a planner's NLP and its two solvers takes as long as some thirty
-    of its solves. The least recently used beyond :data:`BUILT_KEPT` are let go."""
+    of its solves. Per thread: a Dask worker with several threads runs several solves at once,
+    and a solver's statistics are those of its last call. The least recently used beyond
+    :data:`BUILT_KEPT` are let go."""
+    built: OrderedDict[tuple[Any, ...], Any] | None = getattr(_BUILT, "parts", None)
+    if built is None:
+        built = _BUILT.parts = OrderedDict()
     key = (*shape, part)
-    if key in _BUILT:
-        _BUILT.move_to_end(key)
+    if key in built:
+        built.move_to_end(key)
     else:
-        _BUILT[key] = build()
-        while len(_BUILT) > BUILT_KEPT:
-            _BUILT.popitem(last=False)
-    built: _T = _BUILT[key]
-    return built
+        built[key] = build()
+        while len(built) > BUILT_KEPT:
+            built.popitem(last=False)
+    part_built: _T = built[key]
+    return part_built
 
 
 def ipopt_options(settings: PlannerSettings, *, warm: bool) -> dict[str, Any]:

@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 
 import numpy as np
@@ -106,16 +107,21 @@ def test_the_same_plans_in_another_process() -> None:
 def test_planners_of_one_shape_share_their_solvers_and_the_plans_do_not_change(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """A planner takes the NLP and solvers built for a planner of the same shape before it;
-    one of another shape (more slots) gets its own. The plans are those of planners that each
-    build their own, bit for bit, though the shared solvers have solved other problems first
-    (a solver whose output depended on its earlier solves would fail this)."""
+    """A planner takes the NLP and solvers built for a planner of the same shape before it in
+    its thread; one of another shape (more slots), or in another thread, gets its own. The
+    plans are those of planners that each build their own, bit for bit, though the shared
+    solvers have solved other problems first (a solver whose output depended on its earlier
+    solves would fail this)."""
     models = (CATALOG["scout2"],)
     first = LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=KNOTS, obstacle_slots=1))
     same = LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=KNOTS, obstacle_slots=1))
     wider = LevelPlanner(models, H, BOUNDS, PlannerSettings(knots=KNOTS, obstacle_slots=2))
     assert same._warm is first._warm and same._cold is first._cold and same._hard is first._hard
     assert wider._warm is not first._warm and wider._hard is not first._hard
+    # Another thread (a Dask worker's second run at the same time) builds its own.
+    with ThreadPoolExecutor(1) as pool:
+        elsewhere = pool.submit(LevelPlanner, models, H, BOUNDS, first.settings).result()
+    assert elsewhere._warm is not first._warm
 
     level_plans()  # the shared solvers solve four problems ...
     shared = level_plans()  # ... before a new planner takes them
