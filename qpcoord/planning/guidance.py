@@ -108,6 +108,7 @@ class Guidance:
         # The ends may sit inside the margin (a valid start near a post): link them through
         # it, no closer to an obstacle than they stand.
         loose = free.union(self._ends_region(start, goal))
+        shapely.prepare(loose)  # asked whether it covers each line from an end
         found = self._search([start, goal, *self.corners], free, loose)
         if found is None and (exits := self._exits(start, goal)):
             # An end in the margin that reaches no corner (a robot pressed against a long
@@ -125,7 +126,6 @@ class Guidance:
         pairs = [(i, j) for i in range(len(nodes)) for j in range(i + 1, len(nodes))]
         lines = shapely.linestrings([[nodes[i], nodes[j]] for i, j in pairs])
         from_ends = np.array([i < 2 for i, _ in pairs])
-        shapely.prepare(loose)
         visible = np.empty(len(pairs), bool)
         visible[from_ends] = shapely.covers(loose, lines[from_ends])
         visible[~from_ends] = shapely.covers(free, lines[~from_ends])

@@ -307,11 +307,11 @@ class LevelPlanner:
         and the rescuer are built when first needed. All of them are shared with every planner
         of the same shape (:func:`_shared`)."""
         s = self.settings
-        self._hard = self._shared("hard", lambda: self._nlp(soft=False))
-        self._warm = self._shared("warm", lambda: nlp_solver(
+        self._hard = self._of_shape("hard", lambda: self._nlp(soft=False))
+        self._warm = self._of_shape("warm", lambda: nlp_solver(
             "level_warm", s.nlp_solver, self._hard.problem, self._options(self._hard, warm=True)
         ))  # fmt: skip
-        self._cold = self._shared("cold", lambda: nlp_solver(
+        self._cold = self._of_shape("cold", lambda: nlp_solver(
             "level", s.nlp_solver, self._hard.problem, self._options(self._hard, warm=False)
         ))  # fmt: skip
         self._soft: _Nlp | None = None
@@ -320,7 +320,7 @@ class LevelPlanner:
         self._shift_maps: dict[tuple[str, int], Index] = {}
         self._duals: tuple[Array, Array] | None = None
 
-    def _shared(self, part: str, build: Callable[[], _T]) -> _T:
+    def _of_shape(self, part: str, build: Callable[[], _T]) -> _T:
         """``part`` of this planner's shape, built by ``build`` unless it was built before."""
         shape = (self.models, self.step_s, tuple(float(b) for b in self.bounds),
                  self.settings, self.slots, self.edge_slots)  # fmt: skip
@@ -462,12 +462,12 @@ class LevelPlanner:
         s = self.settings
         if attempt == "relaxed" and self._relaxer is None:
             soft = self._relaxed()
-            self._relaxer = self._shared("relaxed", lambda: nlp_solver(
+            self._relaxer = self._of_shape("relaxed", lambda: nlp_solver(
                 "level_relaxed", s.nlp_solver, soft.problem, self._options(soft, warm=False)
             ))  # fmt: skip
         if attempt == "rescue" and self._rescuer is None:
             soft = self._relaxed()
-            self._rescuer = self._shared("rescue", lambda: nlp_solver(
+            self._rescuer = self._of_shape("rescue", lambda: nlp_solver(
                 "level_ipopt", "ipopt", soft.problem, ipopt_options(s, warm=False)
             ))  # fmt: skip
         solvers = {
@@ -479,7 +479,7 @@ class LevelPlanner:
     def _relaxed(self) -> _Nlp:
         """The relaxed NLP, built on first use."""
         if self._soft is None:
-            self._soft = self._shared("soft", lambda: self._nlp(soft=True))
+            self._soft = self._of_shape("soft", lambda: self._nlp(soft=True))
         return self._soft
 
     def _fit(self, discs: int, edges: int) -> None:
