@@ -30,17 +30,22 @@ def norms(v: Array, *, keepdims: bool = False) -> Array:
     return np.asarray(np.sqrt(np.add.reduce(squares, axis=-1)))
 
 
+#: The direction a zero-length vector is given by default (+y).
+_UP = np.array([0.0, 1.0])
+_UP.flags.writeable = False
+
+
 def unit(v: Array, fallback: Array | None = None) -> Array:
     """Normalise the last axis of ``v``; zero-length vectors become ``fallback`` (default +y)."""
     return unit_given(v, norms(v, keepdims=True), fallback)
 
 
 def unit_given(v: Array, n: Array, fallback: Array | None = None) -> Array:
-    """:func:`unit` of ``v`` whose norms ``n`` (last axis kept) are known."""
-    if fallback is None:
-        fallback = np.array([0.0, 1.0])
+    """:func:`unit` of ``v`` whose norms ``n`` (last axis kept) are known. ``np.where``
+    broadcasts ``fallback`` itself: a chord update calls this thousands of times per sampling
+    time."""
     safe = n > EPS_LENGTH_M
-    return np.where(safe, v / np.where(safe, n, 1.0), np.broadcast_to(fallback, v.shape))
+    return np.where(safe, v / np.where(safe, n, 1.0), _UP if fallback is None else fallback)
 
 
 def closest_on_segments(points: Array, a: Array, b: Array) -> Array:

@@ -22,6 +22,7 @@ from anything that stands, ``n' = n``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cache
 
 import numpy as np
 
@@ -32,6 +33,13 @@ from qpcoord.geometry import EPS_LENGTH_M, Array, norms, polygon_distance, unit,
 _WALL_AXES = np.array([0, 1, 0, 1])
 _WALL_SIGNS = np.array([1.0, 1.0, -1.0, -1.0])
 _WALL_NORMALS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+
+
+@cache
+def _wall_normals(n_pts: int) -> Array:
+    """The walls' normals for ``n_pts`` points, (n_pts, 4, 2), read-only (made once per count:
+    a chord update asks for them at every iteration)."""
+    return np.broadcast_to(_WALL_NORMALS, (n_pts, 4, 2))
 
 
 @dataclass(frozen=True)
@@ -98,10 +106,9 @@ class ObstacleField:
         if self.bounds is not None:
             # x - xmin, y - ymin, xmax - x, ymax - y in one go (the same values: a - b is
             # a + (-b) exactly, and so is a product by -1).
-            xmin, ymin, xmax, ymax = self.bounds
-            offsets = np.array([-xmin, -ymin, xmax, ymax])
+            offsets = np.asarray(self.bounds) * -_WALL_SIGNS  # -xmin, -ymin, xmax, ymax
             ds.append(points[:, _WALL_AXES] * _WALL_SIGNS + offsets - radius_m)
-            ns.append(np.broadcast_to(_WALL_NORMALS, (n_pts, 4, 2)))
+            ns.append(_wall_normals(n_pts))
         if not ds:
             return np.zeros((n_pts, 0)), np.zeros((n_pts, 0, 2))
         return np.concatenate(ds, axis=1), np.concatenate(ns, axis=1)
