@@ -3,7 +3,9 @@
 Every family (circle swaps, crossings, corridors, random), all Xaviers or mixed catalog robots
 (differential and skid-steer bases among them), 8 and 16 robots, seeds 1 to 4 (the benchmarks'
 family scenes are seed 0's; ``benchmarks/repulsion_range.py`` chose the QP's range on seeds 1
-and 2, so seeds 3 and 4 are scenes no setting was chosen on), solved with each update's
+and 2, so seeds 3 and 4 are scenes no setting was chosen on), and larger crowds on seeds no
+setting was chosen on either -- 12 robots of seed 7, 20 robots of seeds 5 and 6 -- solved with
+each update's
 defaults (predicted repulsion, guidance, deadlock resolution, the safety layer): every robot
 reaches its goal, and no two robots and no robot and obstacle touch (the metrics code, in
 continuous time). One crossing runs by default; the rest with ``-m slow``. The same with round
@@ -59,7 +61,12 @@ def qp_case(case: tuple[str, int, int, str | None]) -> object:
     return pytest.param(*case, marks=marks)
 
 
-QP_CASES = [qp_case(case) for case in itertools.product(FAMILIES, (8, 16), (1, 2, 3, 4), MODELS)]
+#: The scenes: 8 and 16 robots of seeds 1-4, then 12 robots of seed 7 and 20 of seeds 5 and 6.
+QP_SCENES = [
+    *itertools.product(FAMILIES, (8, 16), (1, 2, 3, 4), MODELS),
+    *((f, n, seed, m) for n, seed in ((12, 7), (20, 5), (20, 6)) for f in FAMILIES for m in MODELS),
+]
+QP_CASES = [qp_case(case) for case in QP_SCENES]
 
 
 @pytest.mark.parametrize(("family", "robots", "seed", "model"), QP_CASES)
