@@ -56,18 +56,30 @@ def closest_on_segments(points: Array, a: Array, b: Array) -> Array:
     ab = b - a
     ab2 = np.einsum("kd,kd->k", ab, ab)
     t = np.einsum("nkd,kd->nk", points[:, None, :] - a[None], ab) / np.where(ab2 > 0, ab2, 1.0)
-    t = np.clip(t, 0.0, 1.0)
+    t = np.minimum(np.maximum(t, 0.0), 1.0)  # np.clip's values, without its overhead
     return a[None] + t[..., None] * ab[None]
 
 
+def next_vertices(vertices: Array) -> Array:
+    """Each vertex's successor around the polygon (V, 2): ``np.roll(vertices, -1, axis=0)``,
+    without its general-purpose overhead (chord updates measure against polygons thousands of
+    times per sampling time)."""
+    return np.concatenate([vertices[1:], vertices[:1]])
+
+
 def point_in_polygon(points: Array, vertices: Array) -> NDArray[np.bool_]:
-    """Even-odd rule inside test: ``points`` (N, 2), ``vertices`` (V, 2) -> (N,)."""
+    """Even-odd rule inside test: ``points`` (N, 2), ``vertices`` (V, 2) -> (N,).
+
+    An edge is crossed where its ends lie on either side of the point's height; a horizontal
+    edge never is, so its crossing abscissa, a division by zero, is taken over a unit height
+    instead and never looked at."""
     x, y = points[:, 0:1], points[:, 1:2]
+    ends = next_vertices(vertices)
     x0, y0 = vertices[:, 0][None], vertices[:, 1][None]
-    x1, y1 = np.roll(vertices[:, 0], -1)[None], np.roll(vertices[:, 1], -1)[None]
+    x1, y1 = ends[:, 0][None], ends[:, 1][None]
     crosses = (y0 > y) != (y1 > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+    rise = y1 - y0
+    x_at = x0 + (y - y0) * (x1 - x0) / np.where(rise != 0.0, rise, 1.0)
     hits = crosses & (x < x_at)
     return np.asarray(np.count_nonzero(hits, axis=1) % 2 == 1)
 
@@ -77,10 +89,8 @@ def polygon_distance(points: Array, vertices: Array) -> tuple[Array, Array]:
 
     Returns ``(d, c)``: ``d`` (N,) is negative inside, ``c`` (N, 2) the closest boundary points.
     """
-    a = vertices
-    b = np.roll(vertices, -1, axis=0)
-    c = closest_on_segments(points, a, b)
-    dist = np.linalg.norm(points[:, None, :] - c, axis=-1)
+    c = closest_on_segments(points, vertices, next_vertices(vertices))
+    dist = norms(points[:, None, :] - c)
     k = np.argmin(dist, axis=1)
     rows = np.arange(points.shape[0])
     d = dist[rows, k]

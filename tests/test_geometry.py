@@ -10,6 +10,7 @@ from qpcoord.geometry import (
     min_norm_on_segment,
     norms,
     point_along,
+    point_in_polygon,
     polygon_distance,
     resample,
     resample_through,
@@ -35,6 +36,22 @@ def test_polygon_distance_matches_sampled_boundary_and_sign() -> None:
     np.testing.assert_allclose(np.linalg.norm(pts - closest, axis=1), np.abs(d), atol=1e-12)
     inside = (pts[:, 1] > 0) & (pts[:, 1] < 1.5 * pts[:, 0]) & (pts[:, 1] < 1.5 * (2.0 - pts[:, 0]))
     assert np.array_equal(d < 0, inside)
+
+
+def test_the_inside_test_agrees_with_shapely_on_horizontal_edges_and_vertex_heights() -> None:
+    """An L-shaped room (four horizontal edges) and points at the heights of its vertices, where
+    the even-odd rule meets edges end on: no division by zero is even attempted."""
+    import shapely
+
+    ell = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]])
+    pts = RNG.uniform(-0.5, 3.5, size=(400, 2))
+    pts[::4, 1] = RNG.choice([0.0, 1.0, 2.0], size=pts[::4].shape[0])
+    with np.errstate(all="raise"):
+        inside = point_in_polygon(pts, ell)
+    region = shapely.Polygon(ell)
+    on_boundary = shapely.distance(region.boundary, shapely.points(pts)) < 1e-12
+    expected = shapely.contains_xy(region, pts[:, 0], pts[:, 1])
+    assert np.array_equal(inside[~on_boundary], expected[~on_boundary])
 
 
 def test_min_norm_on_segment_matches_sampling() -> None:

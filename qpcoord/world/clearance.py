@@ -17,6 +17,7 @@ from qpcoord.geometry import (
     Array,
     Index,
     min_norm_on_segment,
+    next_vertices,
     point_in_polygon,
     polygon_distance,
     segment_segment_distance,
@@ -71,9 +72,7 @@ def obstacle_clearance(positions: Array, geometry: Geometry) -> Array:
     for centre, radius in geometry.circles:
         cols.append(min_norm_on_segment(p0 - centre, p1 - centre) - radius - radii)
     for vertices in geometry.polygons:
-        edges = segment_segment_distance(p0, p1, vertices, np.roll(vertices, -1, axis=0)).min(
-            axis=1
-        )
+        edges = segment_segment_distance(p0, p1, vertices, next_vertices(vertices)).min(axis=1)
         inside = point_in_polygon(p0, vertices) | point_in_polygon(p1, vertices)
         depth = np.minimum(polygon_distance(p0, vertices)[0], polygon_distance(p1, vertices)[0])
         cols.append(np.where(inside, np.minimum(depth, 0.0), edges) - radii)
