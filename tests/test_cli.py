@@ -43,6 +43,25 @@ def test_batch_writes_tables_and_run_folders(tmp_path: Path) -> None:
     assert not [p for p in out.rglob(".*")]  # no temporary leftovers
 
 
+def test_what_lands_has_the_permissions_of_the_umask(tmp_path: Path) -> None:
+    """Tables and run folders are written under temporary names and renamed into place; they
+    must not keep the private modes a temporary file gets (0600, 0700)."""
+    import os
+    import stat
+
+    out = tmp_path / "out"
+    before = os.umask(0o022)
+    try:
+        assert main(["solve", str(PAPER / "fig7_basic.yaml"), "--out", str(out)]) == 0
+    finally:
+        os.umask(before)
+    modes = {p.relative_to(out).as_posix(): stat.S_IMODE(p.stat().st_mode) for p in out.rglob("*")}
+    assert modes["runs.csv"] == modes["runs.md"] == modes["robots.csv"] == 0o644
+    assert modes["fig7-basic/force"] == 0o755
+    assert modes["fig7-basic/force/summary.json"] == 0o644
+    assert not [p for p in out.rglob(".*")]  # no temporary leftovers
+
+
 def test_an_invalid_file_gives_an_error_row_and_the_rest_complete(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

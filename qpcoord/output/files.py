@@ -1,7 +1,9 @@
 """Files of a run and of a batch: the run folder, the tables; every one written atomically.
 
 A run's folder is filled under a temporary name and renamed into place, and tables are written
-to a temporary file and renamed, so a reader never sees half of one.
+to a temporary file and renamed, so a reader never sees half of one. The temporary names are
+made like any other file and folder, so what lands has the permissions the user's umask gives
+(``tempfile``'s would be private to the user: 0600 and 0700).
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import json
 import math
 import os
 import shutil
-import tempfile
+import uuid
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +30,8 @@ def save_run(
     """Write ``<out_dir>/<scenario>/<update>/`` atomically and return that folder."""
     final = Path(out_dir) / result.scenario.name / result.update
     final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{result.update}-", dir=final.parent))
+    tmp = _temporary(final.parent, result.update)
+    tmp.mkdir()
     try:
         arrays: dict[str, Array] = {
             "time_s": result.times_s,
@@ -106,15 +109,20 @@ def format_cell(value: Any) -> str:
     return str(value)
 
 
+def _temporary(parent: Path, name: str) -> Path:
+    """A hidden name in ``parent`` that no other writer uses (processes and threads alike)."""
+    return parent / f".{name}-{uuid.uuid4().hex}"
+
+
 def _atomic_write(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
+    tmp = _temporary(path.parent, path.name)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+        with tmp.open("x", encoding="utf-8", newline="") as f:
             f.write(text)
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 
