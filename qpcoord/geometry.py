@@ -73,8 +73,12 @@ def point_in_polygon(points: Array, vertices: Array) -> NDArray[np.bool_]:
     An edge is crossed where its ends lie on either side of the point's height; a horizontal
     edge never is, so its crossing abscissa, a division by zero, is taken over a unit height
     instead and never looked at."""
+    return _inside(points, vertices, next_vertices(vertices))
+
+
+def _inside(points: Array, vertices: Array, ends: Array) -> NDArray[np.bool_]:
+    """:func:`point_in_polygon` given each vertex's successor ``ends``."""
     x, y = points[:, 0:1], points[:, 1:2]
-    ends = next_vertices(vertices)
     x0, y0 = vertices[:, 0][None], vertices[:, 1][None]
     x1, y1 = ends[:, 0][None], ends[:, 1][None]
     crosses = (y0 > y) != (y1 > y)
@@ -89,12 +93,13 @@ def polygon_distance(points: Array, vertices: Array) -> tuple[Array, Array]:
 
     Returns ``(d, c)``: ``d`` (N,) is negative inside, ``c`` (N, 2) the closest boundary points.
     """
-    c = closest_on_segments(points, vertices, next_vertices(vertices))
+    ends = next_vertices(vertices)
+    c = closest_on_segments(points, vertices, ends)
     dist = norms(points[:, None, :] - c)
     k = np.argmin(dist, axis=1)
     rows = np.arange(points.shape[0])
     d = dist[rows, k]
-    inside = point_in_polygon(points, vertices)
+    inside = _inside(points, vertices, ends)
     return np.where(inside, -d, d), c[rows, k]
 
 
