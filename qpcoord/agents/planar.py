@@ -38,6 +38,9 @@ from qpcoord.updates.protocol import ChordUpdate, UpdateReport
 from qpcoord.updates.registry import make_update
 from qpcoord.world.static import StaticWorld
 
+#: The shares of its pass radius a tracked base's reroute keeps from its blockers, in turn.
+PASS_SHARES = (1.0, 0.5, 0.25)
+
 
 def distance_to_polyline(point: Array, path: Array) -> float:
     """Distance of a point from a polyline (P, D)."""
@@ -161,11 +164,17 @@ class PlanarAgent(ABC):
     def reroute(self, centres: Array, radii_m: Array) -> bool:
         # A base that follows its plan within its pass radius (a tracked unicycle) keeps that
         # much more from the blockers where a path does: a detour that threads a gap barely
-        # wider than the robot is one it cannot follow. Else, and for a holonomic base, the
+        # wider than the robot is one it cannot follow. Where no path keeps all of it, the
+        # path that keeps half or a quarter of it (a shortest path hugs the blockers it passes,
+        # so any room it keeps is room the tracker has). Else, and for a holonomic base, the
         # guidance margin.
         here, radius = self.state.position, self.model.radius_m
-        wide = self.world.with_discs(centres, radii_m + self.pass_radius_m)
-        path = Guidance(wide, radius).route(here, self.goal)
+        path = None
+        for share in PASS_SHARES if self.pass_radius_m > 0.0 else (0.0,):
+            wide = self.world.with_discs(centres, radii_m + share * self.pass_radius_m)
+            path = Guidance(wide, radius).route(here, self.goal)
+            if path is not None:
+                break
         if path is None:
             path = Guidance(self.world.with_discs(centres, radii_m), radius).path(here, self.goal)
         # Even a straight path is a new chord: a stuck chord can be bunched in a pocket of

@@ -24,7 +24,11 @@ when the robot has backed away out of ``2 d_r`` of it. Without that memory a rob
 between two parked robots barely wider than itself is rerouted around them, backs out, and from
 there is rerouted straight into the same gap, the two robots no longer within reach: it
 shuttles between the gap and the way around until the time limit (a skid-steered Bullwinkle in
-the mixed 16-robot corridor of seed 1). A robot that moves on is dropped from the memory.
+the mixed 16-robot corridor of seed 1). A parked robot stays remembered while it is *home*:
+settled, or pushed off its goal by less than its own radius -- a robot pressed by the one it
+blocks gives way a little and comes back, and forgotten while pushed it let the reroute send
+the blocked robot straight back into the same gap (the mixed 16-robot corridor of seed 3: a
+Bullwinkle shuttled there for 18 s). A robot that moves on is dropped from the memory.
 
 **Revised priorities.** A stuck robot whose priority was set by the ordering rule
 (``priority: auto``) also swaps priorities with the highest-priority automatically ranked robot
@@ -98,6 +102,9 @@ class DeadlockMonitor:
         positions = np.array([a.state.position for a in agents])
         radii = np.array([a.model.radius_m for a in agents])
         settled = [a.settled(dt_s) for a in agents]
+        goals = np.array([a.goal for a in agents])
+        # Pushed off its goal by less than its radius: home, for the memory of parked blockers.
+        pushed = np.linalg.norm(positions - goals, axis=1) <= radii
         for i, a in enumerate(agents):
             distance = float(np.linalg.norm(positions[i] - a.goal))
             if distance < self._best[i] - s.progress_m or settled[i]:
@@ -113,8 +120,8 @@ class DeadlockMonitor:
                 continue
             gaps = np.linalg.norm(positions - positions[i], axis=1) - radii - radii[i]
             near = {j for j in range(len(agents)) if j != i and gaps[j] < 2 * self.d_r_m}
-            parked = {j for j, at_goal in enumerate(settled) if j != i and at_goal}
-            self._parked_blockers[i] = (self._parked_blockers[i] | near) & parked
+            home = {j for j in range(len(agents)) if j != i and (settled[j] or pushed[j])}
+            self._parked_blockers[i] = (self._parked_blockers[i] | near) & home
             blockers = sorted(near | self._parked_blockers[i])
             self.detected[i] += 1
             self._strikes[i] += 1

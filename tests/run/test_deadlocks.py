@@ -6,7 +6,8 @@ import numpy as np
 
 from qpcoord import parse_scenario, solve
 from qpcoord.agents.factory import make_agents
-from qpcoord.agents.planar import PlanarAgent
+from qpcoord.agents.planar import PlanarAgent, distance_to_polyline
+from qpcoord.planning.guidance import GUIDANCE_MARGIN_M
 from qpcoord.run.deadlocks import DeadlockMonitor, DeadlockSettings
 from qpcoord.scenario.generate import scenario as generated
 from qpcoord.scenario.schema import PAPER_D_R_M
@@ -78,14 +79,47 @@ def test_a_parked_robot_that_blocked_a_reroute_is_kept_out_of_later_ones() -> No
         monitor.check(0.1 * step, agents, 0.1)
     assert monitor.detected[3] == 2
     assert np.abs(mover.chord.poses[:, 1]).max() > 0.9  # around the row, not through it
-    for parked in agents[:3]:  # the row drives off: no longer settled
+    for parked in agents[:3]:  # the row drives off its goals: no longer home
         assert isinstance(parked, PlanarAgent)
         here = parked.state
-        parked.state = type(here)(here.x_m, here.y_m, 0.0, (0.5, 0.0), 0.5)
+        parked.state = type(here)(here.x_m + 1.0, here.y_m, 0.0, (0.5, 0.0), 0.5)
     for step in range(64, 96):
         monitor.check(0.1 * step, agents, 0.1)
     assert monitor.detected[3] == 3
     assert np.abs(mover.chord.poses[:, 1]).max() < 1e-9  # nothing remembered in the way
+
+
+def test_a_parked_robot_pushed_a_little_off_its_goal_is_still_remembered() -> None:
+    """A parked robot pressed by the robot it blocks gives way a little and comes back: pushed
+    off its goal by less than its radius (no longer settled) it stays among the blockers of the
+    robot's later reroutes; pushed farther it is forgotten."""
+    s = parse_scenario(parked_crowd(window=3.0))
+    agents = make_agents(s, "qp", StaticWorld.from_spec(s.world))
+    monitor = DeadlockMonitor(len(agents), 0.3, DeadlockSettings(window_s=3.0))
+    mover = agents[3]
+    assert isinstance(mover, PlanarAgent)
+    mover.state = type(mover.state)(-1.0, 0.0, 0.0)  # within 2 d_r of the row
+    for step in range(32):
+        monitor.check(0.1 * step, agents, 0.1)
+    assert monitor.detected[3] == 1
+
+    def push_row(by_m: float) -> None:
+        for parked in agents[:3]:
+            assert isinstance(parked, PlanarAgent)
+            parked.state = type(parked.state)(parked.goal[0] + by_m, parked.goal[1], 0.0)
+            assert not parked.settled(0.1)
+
+    push_row(0.2)  # less than a Xavier's 0.305 m radius
+    mover.state = type(mover.state)(-2.5, 0.0, 0.0)  # backed away, out of reach of the row
+    for step in range(32, 64):
+        monitor.check(0.1 * step, agents, 0.1)
+    assert monitor.detected[3] == 2
+    assert np.abs(mover.chord.poses[:, 1]).max() > 0.9  # around the row, not through it
+    push_row(0.4)
+    for step in range(64, 96):
+        monitor.check(0.1 * step, agents, 0.1)
+    assert monitor.detected[3] == 3
+    assert np.abs(mover.chord.poses[:, 1]).max() < 1e-9  # forgotten: straight on
 
 
 def gate(half_gap: float, model: str = "scout2") -> tuple[PlanarAgent, np.ndarray, np.ndarray]:
@@ -119,6 +153,21 @@ def test_a_tracked_base_is_rerouted_around_a_gap_it_could_only_thread() -> None:
     roomy, centres, radii = gate(1.5)
     assert roomy.reroute(centres, radii)
     assert np.abs(roomy.chord.poses[:, 1]).max() < 1e-9
+
+
+def test_a_tracked_base_keeps_what_room_it_can_where_its_pass_radius_closes_every_way() -> None:
+    """Blockers across the way, 0.95 m apart: a Scout (0.41 m wide) with the guidance margins
+    fits through, but not with its 0.25 m pass radius on each side as well. Its detour keeps
+    half of it from the blockers instead of passing them at the bare margin."""
+    mover, _, _ = gate(0.75)
+    ys = np.array([-4.65, -3.1, -1.55, 0.0, 1.55, 3.1, 4.65])  # 0.3 m discs, 0.95 m apart
+    centres = np.stack([np.zeros(ys.size), ys], axis=1)
+    radii = np.full(ys.size, 0.3)
+    assert mover.pass_radius_m == 0.25 and mover.reroute(centres, radii)
+    assert mover.route is not None
+    kept = min(distance_to_polyline(c, mover.route) for c in centres) - 0.3 - 0.205
+    margin = GUIDANCE_MARGIN_M
+    assert margin + 0.5 * mover.pass_radius_m - 1e-3 <= kept < margin + mover.pass_radius_m
 
 
 def test_a_blocked_way_falls_back_to_the_narrow_detour() -> None:
