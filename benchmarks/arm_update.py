@@ -16,8 +16,8 @@ gain that keeps it stable) and with equal k_c (2000 iterations, alpha = 0.1); an
 loop: the whole ``fig10_task_consistent`` run with k_c,ee = 500 and with equal k_c, both
 updates (end-effector deviation of the executed motion, base offset from its straight line).
 
-Run: ``pip install -e '.[bench]' && python benchmarks/arm_update.py`` (``--quick``: the
-per-update timing only).
+Run: ``pip install -e '.[bench]' -c constraints.txt && python benchmarks/arm_update.py``
+(``--quick``: the per-update timing only).
 """
 
 from __future__ import annotations

@@ -14,8 +14,9 @@ Per scene: whether qp reaches every goal without contact, which peers do, and qp
 the fastest of those. Per scenario and size, and over all: how often qp finishes, how often some
 peer does, and the median and largest ratio.
 
-Run: ``pip install -e '.[bench]' && python benchmarks/navground_seeds.py [--seeds 4]
-[--sizes 8,16,32] [--workers 2]`` (``--quick``: the 8-agent cross of seed 1, no file).
+Run: ``pip install -e '.[bench]' -c constraints.txt && python benchmarks/navground_seeds.py
+[--seeds 4] [--sizes 8,16,32] [--workers 2]`` (``--quick``: the 8-agent cross of seed 1, no
+file).
 """
 
 from __future__ import annotations

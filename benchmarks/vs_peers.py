@@ -26,8 +26,8 @@ contact, and qpcoord's makespan against the fastest of them.
 
 Sizes: navground's scenes with 8, 16 and 32 agents, the families with 4, 8 and 16 robots.
 
-Run: ``pip install -e '.[bench]' && python benchmarks/vs_peers.py [--sizes 4,8,16,32]
-[--workers 2]`` (``--quick``: one 4-robot antipodal scene, no file).
+Run: ``pip install -e '.[bench]' -c constraints.txt && python benchmarks/vs_peers.py
+[--sizes 4,8,16,32] [--workers 2]`` (``--quick``: one 4-robot antipodal scene, no file).
 """
 
 from __future__ import annotations
