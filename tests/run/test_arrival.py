@@ -50,10 +50,9 @@ DEFAULT = ("crossing", 8, 1, "xavier")
 MARGINAL_QP_SCENES = {
     ("corridor", 16, 3, None): (
         "r015",
-        "the lowest-priority Bullwinkle is last through gates of robots parked at their goals "
-        "across a corridor barely wider than it: it arrived at 86.9 s of 127.2 s with this "
-        "checkout's libraries, not within the limit with an earlier install's, at 106.9 s at "
-        "commit 4c53906",
+        "the lowest-priority Bullwinkle is the last through rows of robots parked at their "
+        "goals across the corridor, one gap between them barely wider than it: it arrives "
+        "with constraints.txt's libraries, and did not within the limit with earlier installs'",
     ),
 }
 
