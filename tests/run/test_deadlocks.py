@@ -7,6 +7,7 @@ import numpy as np
 from qpcoord import parse_scenario, solve
 from qpcoord.agents.factory import make_agents
 from qpcoord.agents.planar import PlanarAgent, distance_to_polyline
+from qpcoord.agents.protocol import Agent
 from qpcoord.planning.guidance import GUIDANCE_MARGIN_M
 from qpcoord.run.deadlocks import DeadlockMonitor, DeadlockSettings
 from qpcoord.scenario.generate import scenario as generated
@@ -61,19 +62,25 @@ def test_the_monitor_waits_for_its_window_and_counts_only_what_progressed() -> N
     assert monitor.detected[:3].sum() == 0  # parked robots are settled, never stuck
 
 
-def test_a_parked_robot_that_blocked_a_reroute_is_kept_out_of_later_ones() -> None:
-    """Stuck in front of the parked row, the robot is rerouted around it; stuck again far back,
-    out of reach of the row, it is still rerouted around the row (which stays parked), not
-    straight through it; once the row moves off, it is forgotten."""
+def stuck_before_the_row() -> tuple[list[Agent], DeadlockMonitor, PlanarAgent]:
+    """The parked crowd's robot found stuck once in front of the row (within 2 d_r of it)."""
     s = parse_scenario(parked_crowd(window=3.0))
     agents = make_agents(s, "qp", StaticWorld.from_spec(s.world))
     monitor = DeadlockMonitor(len(agents), 0.3, DeadlockSettings(window_s=3.0))
     mover = agents[3]
     assert isinstance(mover, PlanarAgent)
-    mover.state = type(mover.state)(-1.0, 0.0, 0.0)  # within 2 d_r of the row
+    mover.state = type(mover.state)(-1.0, 0.0, 0.0)
     for step in range(32):
         monitor.check(0.1 * step, agents, 0.1)
     assert monitor.detected[3] == 1
+    return list(agents), monitor, mover
+
+
+def test_a_parked_robot_that_blocked_a_reroute_is_kept_out_of_later_ones() -> None:
+    """Stuck in front of the parked row, the robot is rerouted around it; stuck again far back,
+    out of reach of the row, it is still rerouted around the row (which stays parked), not
+    straight through it; once the row moves off, it is forgotten."""
+    agents, monitor, mover = stuck_before_the_row()
     mover.state = type(mover.state)(-2.5, 0.0, 0.0)  # backed away, 1.9 m from the row
     for step in range(32, 64):
         monitor.check(0.1 * step, agents, 0.1)
@@ -93,15 +100,7 @@ def test_a_parked_robot_pushed_a_little_off_its_goal_is_still_remembered() -> No
     """A parked robot pressed by the robot it blocks gives way a little and comes back: pushed
     off its goal by less than its radius (no longer settled) it stays among the blockers of the
     robot's later reroutes; pushed farther it is forgotten."""
-    s = parse_scenario(parked_crowd(window=3.0))
-    agents = make_agents(s, "qp", StaticWorld.from_spec(s.world))
-    monitor = DeadlockMonitor(len(agents), 0.3, DeadlockSettings(window_s=3.0))
-    mover = agents[3]
-    assert isinstance(mover, PlanarAgent)
-    mover.state = type(mover.state)(-1.0, 0.0, 0.0)  # within 2 d_r of the row
-    for step in range(32):
-        monitor.check(0.1 * step, agents, 0.1)
-    assert monitor.detected[3] == 1
+    agents, monitor, mover = stuck_before_the_row()
 
     def push_row(by_m: float) -> None:
         for parked in agents[:3]:
