@@ -167,16 +167,16 @@ class PlanarAgent(ABC):
         # wider than the robot is one it cannot follow. Where no path keeps all of it, the
         # path that keeps half or a quarter of it (a shortest path hugs the blockers it passes,
         # so any room it keeps is room the tracker has). Else, and for a holonomic base, the
-        # guidance margin.
+        # guidance margin; with no path at all, the straight segment (as Guidance.path).
         here, radius = self.state.position, self.model.radius_m
-        path = None
-        for share in PASS_SHARES if self.pass_radius_m > 0.0 else (0.0,):
+        shares = (*PASS_SHARES, 0.0) if self.pass_radius_m > 0.0 else (0.0,)
+        path = np.stack([here, self.goal]).astype(float)
+        for share in shares:
             wide = self.world.with_discs(centres, radii_m + share * self.pass_radius_m)
-            path = Guidance(wide, radius).route(here, self.goal)
-            if path is not None:
+            found = Guidance(wide, radius).route(here, self.goal)
+            if found is not None:
+                path = found
                 break
-        if path is None:
-            path = Guidance(self.world.with_discs(centres, radii_m), radius).path(here, self.goal)
         # Even a straight path is a new chord: a stuck chord can be bunched in a pocket of
         # Eq. 3 with a free way out (the ranges it is laid with then keep it straight).
         self._lay(path)

@@ -102,11 +102,11 @@ class DeadlockMonitor:
         positions = np.array([a.state.position for a in agents])
         radii = np.array([a.model.radius_m for a in agents])
         settled = [a.settled(dt_s) for a in agents]
-        goals = np.array([a.goal for a in agents])
+        to_goal = [float(np.linalg.norm(positions[i] - a.goal)) for i, a in enumerate(agents)]
         # Pushed off its goal by less than its radius: home, for the memory of parked blockers.
-        pushed = np.linalg.norm(positions - goals, axis=1) <= radii
+        pushed = np.array(to_goal) <= radii
         for i, a in enumerate(agents):
-            distance = float(np.linalg.norm(positions[i] - a.goal))
+            distance = to_goal[i]
             if distance < self._best[i] - s.progress_m or settled[i]:
                 if not settled[i]:
                     self._progress_at[i] = t_s
