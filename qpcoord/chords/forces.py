@@ -102,30 +102,6 @@ def elastic_jacobian(points: Array, k_c: float) -> Array:
     return np.asarray(k_c * blocks)
 
 
-def elastic_jacobian_entries(points: Array, k_c: float) -> tuple[tuple[Array, ...], ...]:
-    """:func:`elastic_jacobian` as flat arrays, bit for bit: for the blocks ``d ef^j / d p^{j-1}``,
-    ``d p^j`` and ``d p^{j+1}`` (planar points), each block's entries ``00, 01, 10, 11``, (N-2,)
-    each. The chord QP builds its Hessian from them every iteration; the (N-2, 3, 2, 2) array
-    costs more to assemble than its arithmetic at a chord's size."""
-    w, c, (dw_prev, dw_here, dw_next) = _weight_derivatives(points)
-    w, c0, c1 = w[:, 0], c[:, 0], c[:, 1]
-
-    def block(diagonal: Array, zero: Array | float, dw: Array) -> tuple[Array, ...]:
-        # k_c (diagonal I + c dw^T), summed in elastic_jacobian's order: I's entry first.
-        d0, d1 = dw[:, 0], dw[:, 1]
-        return (
-            k_c * (diagonal + c0 * d0), k_c * (zero + c0 * d1),
-            k_c * (zero + c1 * d0), k_c * (diagonal + c1 * d1),
-        )  # fmt: skip
-
-    one_minus_w = 1.0 - w
-    return (
-        block(one_minus_w, one_minus_w * 0.0, dw_prev),
-        block(np.full_like(w, -1.0), -0.0, dw_here),
-        block(w, w * 0.0, dw_next),
-    )
-
-
 def repulsive_force(clearance: Array, normals: Array, k_r: float, d_r_m: float | Array) -> Array:
     """Eq. 3 summed over obstacles: ``clearance`` (N, K), ``normals`` (N, K, D) -> (N, D).
 

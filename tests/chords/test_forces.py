@@ -10,7 +10,6 @@ from qpcoord.chords.forces import (
     ChordParams,
     elastic_force,
     elastic_jacobian,
-    elastic_jacobian_entries,
     force_residual,
     repulsive_force,
 )
@@ -55,16 +54,6 @@ def test_the_elastic_jacobian_matches_central_differences_of_eq2() -> None:
                 minus[node, d] -= h
                 column = (elastic_force(plus, k_c)[j] - elastic_force(minus, k_c)[j]) / (2 * h)
                 np.testing.assert_allclose(J[j, k, :, d], column, atol=1e-8)
-
-
-def test_the_jacobians_flat_entries_are_its_entries_bit_for_bit() -> None:
-    """What the chord QP's Hessian is built from is :func:`elastic_jacobian` exactly, also where
-    way poses coincide (zero legs)."""
-    for pts in (bent_points(22, 1), np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [1.0, 0.0]])):
-        J = elastic_jacobian(pts, 1.7)
-        for b, block in enumerate(elastic_jacobian_entries(pts, 1.7)):
-            flat = np.stack(block, axis=1).reshape(-1, 2, 2)
-            assert flat.tobytes() == J[:, b].tobytes()
 
 
 def test_repulsion_matches_eq3_and_vanishes_at_and_beyond_range() -> None:

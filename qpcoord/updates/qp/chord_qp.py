@@ -17,8 +17,9 @@ and slacks ``s_jk`` (way pose j, obstacle k):
     \phantom{\text{s.t.}}\quad |\delta_j|_\infty \le \rho,\quad
                      \delta_j = 0 \text{ for frozen way poses}
 
-``ef`` is Eq. 2 at the present chord; ``D`` the damping (:func:`damping_blocks`: ``mu`` across
-the chord, the force method's ``1/alpha`` along it). Two choices of the elastic Hessian ``H_e``:
+``ef`` is Eq. 2 at the present chord; ``D`` the damping (``mu`` across the chord, the force
+method's ``1/alpha`` along it; :mod:`qpcoord.updates.qp.hessian` builds ``P``). Two choices of
+the elastic Hessian ``H_e``:
 
 * ``pose``: ``H_e = k_c I``. Then ``½ k_c |delta|² - ef^T delta = ½ k_c |p + delta - t|² + const``
   with the frozen target ``t_j = p^{j-1} + w_j (p^{j+1} - p^{j-1})``: one small QP per way pose,
@@ -63,8 +64,9 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from qpcoord.chords.chord import Chord
-from qpcoord.chords.forces import ChordParams, elastic_force, elastic_jacobian_entries
-from qpcoord.geometry import Array, Mask, norms
+from qpcoord.chords.forces import ChordParams, elastic_force
+from qpcoord.geometry import Array, Mask
+from qpcoord.updates.qp.hessian import chord_hessian_values
 from qpcoord.world.obstacles import ObstacleField
 
 Coupling = Literal["chord", "pose"]
@@ -86,7 +88,7 @@ class QpSettings:
         d_safe_m: hard clearance, or ``None`` for none.
         coupling: ``chord`` (banded elastic Hessian) or ``pose`` (block-diagonal).
         tangent_damping: damping along the chord; ``None`` means ``1/alpha`` (see
-            :func:`damping_blocks`).
+            :mod:`qpcoord.updates.qp.hessian`).
     """
 
     mu: float = 1e-3
@@ -258,45 +260,15 @@ class ChordQp:
         return np.concatenate([diag_r, off_r, slack]), np.concatenate([diag_c, off_c, slack])
 
     def hessian_values(self, points: Array, n_slack: int) -> Array:
-        """Values of ``P`` in the order of :meth:`_hessian_pattern` for the chord ``points``.
-
-        The diagonal blocks' entries ``d00, d01, d11`` and the off-diagonal blocks ``o`` (the
-        coupling of way pose ``j`` to ``j + 1``) are kept as flat arrays: at ``M = 20`` the
-        per-call cost of small (M, 2, 2) array operations would outweigh the arithmetic.
-        """
-        p, s, M = self.params, self.settings, self.M
-        if s.coupling == "chord":
-            # The symmetric part of the Jacobian: its diagonal blocks ``J^j_j`` and the upper
-            # off-diagonal blocks ``o^j = (J^j_{j+1} + (J^{j+1}_j)^T) / 2``, negated.
-            before, here, after = elastic_jacobian_entries(points, p.k_c)
-            d00, d11 = -here[0], -here[3]
-            d01 = -0.5 * (here[1] + here[2])
-            o = [
-                -0.5 * (after[rs][:-1] + before[sr][1:])
-                for rs, sr in ((0, 0), (1, 2), (2, 1), (3, 3))
-            ]
-            off = np.stack(o, axis=1)
-        else:
-            d00, d11, d01 = np.full(M, p.k_c), np.full(M, p.k_c), np.zeros(M)
-            off = np.zeros((M - 1, 4))
-        # Gershgorin: a row's diagonal must cover the magnitudes of its off-diagonal entries --
-        # its own block's, the block to the next way pose's (row of ``o``) and the block to the
-        # previous one's (column of ``o``, the lower triangle being ``o^T``). ``off`` holds each
-        # ``o`` as its entries 00, 01, 10, 11.
-        a = np.abs(off)
-        row0, row1 = np.abs(d01), np.abs(d01)
-        row0[:-1] += a[:, 0] + a[:, 1]
-        row1[:-1] += a[:, 2] + a[:, 3]
-        row0[1:] += a[:, 0] + a[:, 2]
-        row1[1:] += a[:, 1] + a[:, 3]
-        d00 = d00 + np.maximum(row0 - d00, 0.0)
-        d11 = d11 + np.maximum(row1 - d11, 0.0)
+        """Values of ``P`` in the order of :meth:`_hessian_pattern` for the chord ``points``
+        (:mod:`qpcoord.updates.qp.hessian`: Eq. 2's Jacobian, the Gershgorin shift, the
+        damping)."""
+        p, s = self.params, self.settings
         mu_t = s.tangent_damping if s.tangent_damping is not None else 1.0 / p.alpha
-        damping = damping_blocks(points, s.mu, mu_t)
-        diagonal = np.stack(
-            [d00 + damping[:, 0, 0], d01 + damping[:, 0, 1], d11 + damping[:, 1, 1]], axis=1
-        )
-        return np.concatenate([diagonal.ravel(), off.reshape(-1), np.full(n_slack, p.k_r)])
+        return chord_hessian_values(
+            np.ascontiguousarray(points, dtype=np.float64), p.k_c, s.mu, max(mu_t - s.mu, 0.0),
+            p.k_r, n_slack, s.coupling == "chord",
+        )  # fmt: skip
 
     def _pattern_entries(
         self, obstacles: int, active: NDArray[np.int64]
@@ -384,19 +356,3 @@ class ChordQp:
     def step(self, x: Array) -> Array:
         """The way-pose steps (M, 2) in a solution vector."""
         return np.asarray(x[: self.n_delta].reshape(self.M, 2))
-
-
-def damping_blocks(points: Array, mu: float, mu_tangent: float) -> Array:
-    """``D_j = mu I + max(mu_t - mu, 0) tau_j tau_j^T`` per interior way pose: (N-2, 2, 2).
-
-    ``tau_j`` is the chord's unit tangent ``(p^{j+1} - p^{j-1}) / |...|``. Eq. 2 has (almost) no
-    stiffness along the chord -- any collinear spacing is at rest -- so a Newton step there would
-    slide way poses far along the chord to cancel tiny tangential residuals, and they bunch up.
-    Along the chord the QP is therefore damped like the force method (``mu_t = 1/alpha``), across
-    it like a Newton step (``mu``). With ``mu = 1/alpha`` this is ``mu I``.
-    """
-    tangent = points[2:] - points[:-2]
-    norm = norms(tangent, keepdims=True)
-    tau = np.where(norm > 1e-12, tangent / np.maximum(norm, 1e-12), 0.0)
-    extra = max(mu_tangent - mu, 0.0)
-    return np.asarray(mu * np.eye(2) + extra * tau[:, :, None] * tau[:, None, :])
