@@ -29,88 +29,56 @@ a stream of them is swept along in front of the stream, metres past where it mea
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
 from qpcoord.agents.protocol import Neighbour, Surroundings
+from qpcoord.agents.time_matching import matched_centres
 from qpcoord.chords.chord import Chord
-from qpcoord.geometry import Array, Index, Mask, closest_on_segments, norms, unit_given
+from qpcoord.geometry import Array, closest_on_segments, norms, unit_given
 from qpcoord.world.obstacles import ObstacleField
 from qpcoord.world.obstacles3d import ObstacleField3D
 
 
-def arc_lengths_ahead(chords: Array, pursued: Index) -> Array:
-    """Arc length along each chord of ``chords`` (K, P, 2) from the way pose before the one it
-    pursues (``pursued``, (K,)), for every way pose; zero for that one and those before it."""
-    legs = norms(np.diff(chords, axis=1))
-    s = np.concatenate([np.zeros((chords.shape[0], 1)), np.cumsum(legs, axis=1)], axis=1)
-    return np.maximum(s - s[np.arange(chords.shape[0]), pursued - 1][:, None], 0.0)
+class Matched(NamedTuple):
+    """Other robots matched by time to my interior way poses (M of them, K robots)."""
 
-
-def points_ahead_on_chords(chords: Array, pursued: Index, s_m: Array) -> tuple[Array, Array]:
-    """The point of chord ``k`` at arc length ``s_m[:, k]`` (M, K) from the way pose before the
-    one it pursues, its last way pose beyond its end: (M, K, 2); and the chord's leg there, zero
-    beyond its end (the robot is at its goal): (M, K, 2).
-
-    :func:`qpcoord.geometry.points_at_arc_lengths` does this for one polyline; an update takes
-    every robot it is handed at once, and a loop over them costs more than the arithmetic.
-    """
-    along = arc_lengths_ahead(chords, pursued)  # (K, P), nondecreasing
-    # The first way pose beyond: all before the pursued one are at 0 <= s, so it comes after.
-    hi = np.sum(along[None] <= s_m[..., None], axis=2)
-    beyond = hi == along.shape[1]
-    hi = np.minimum(hi, along.shape[1] - 1)
-    lo = hi - 1
-    k = np.arange(chords.shape[0])[None]
-    s_lo, s_hi = along[k, lo], along[k, hi]
-    t = (s_m - s_lo) / np.where(beyond, 1.0, s_hi - s_lo)
-    leg = chords[k, hi] - chords[k, lo]
-    inside = chords[k, lo] + t[..., None] * leg
-    beyond = beyond[..., None]
-    return np.asarray(np.where(beyond, chords[k, -1], inside)), np.where(beyond, 0.0, leg)
-
-
-def padded_chords(chords: Sequence[Array]) -> Array:
-    """``chords`` (each (P_k, 2)) as one array (K, max P_k, 2), the shorter ones padded with
-    their last way pose (their goal): legs of length zero at the end, so the arc lengths and the
-    points along them are those of the chords."""
-    longest = max(c.shape[0] for c in chords)
-    out = np.empty((len(chords), longest, 2))
-    for k, c in enumerate(chords):
-        out[k, : c.shape[0]] = c
-        out[k, c.shape[0] :] = c[-1]
-    return out
+    #: Where each robot is when I reach each way pose: (M, K, 2).
+    centres: Array
+    #: The leg of its chord it is on then, zero at its goal: (M, K, 2).
+    legs: Array
+    #: Its smallest clearance from the way pose it is matched to: (K,).
+    clearances_m: Array
 
 
 def all_predicted_centres(
-    me: Chord, speed_mps: float, others: Sequence[Neighbour]
-) -> tuple[Array, Array]:
-    """Where each other robot will be when I reach each of my interior way poses, and the leg
-    of its chord it is on then (zero at its goal): (M, K, 2) each.
+    me: Chord, speed_mps: float, radius_m: float, others: Sequence[Neighbour]
+) -> Matched:
+    """Where each other robot will be when I reach each of my interior way poses, the leg of its
+    chord it is on then (zero at its goal), and how close that comes to my way pose.
 
     All chords are taken as travelled at top speed from the way pose before the pursued one: my
     way pose at arc length ``s`` is reached at ``s / v``, when robot ``k`` is at arc length
-    ``s v_k / v`` along its chord (at its goal, if that is beyond it).
+    ``s v_k / v`` along its chord (at its goal, if that is beyond it); compiled
+    (:mod:`qpcoord.agents.time_matching`).
     """
-    chords = padded_chords([o.chord for o in others])
-    pursued = np.array([o.pursued for o in others])
+    chords = np.concatenate([o.chord for o in others])
+    starts = np.zeros(len(others) + 1, dtype=np.int64)
+    np.cumsum([o.chord.shape[0] for o in others], out=starts[1:])
+    pursued = np.array([o.pursued for o in others], dtype=np.int64)
     speeds = np.array([o.speed_mps for o in others])
-    mine = arc_lengths_ahead(me.poses[None], np.array([me.pursued]))[0, 1:-1]
-    return points_ahead_on_chords(chords, pursued, mine[:, None] * (speeds / speed_mps)[None])
+    radii = np.array([o.radius_m for o in others])
+    return Matched(*matched_centres(
+        np.ascontiguousarray(me.poses, dtype=np.float64), me.pursued, radius_m,
+        np.ascontiguousarray(chords, dtype=np.float64), starts, pursued, speeds / speed_mps, radii,
+    ))  # fmt: skip
 
 
 def robot_ranges(robots: Sequence[Neighbour], d_r_m: float, gaps_m: Array) -> Array:
     """Ranges toward ``robots``: ``d_r``, or the goal's gap ``gaps_m`` if parked."""
     parked = np.array([n.parked for n in robots], bool)
     return np.where(parked, np.clip(gaps_m, 0.0, d_r_m), d_r_m)
-
-
-def within_reach(points: Array, radius_m: float, centres: Array, radii_m: Array,
-                 reach_m: float) -> Mask:  # fmt: skip
-    """Which robots (K,) have a matched centre ``centres`` (M, K, 2) whose clearance from its
-    way pose ``points`` (M, 2) is below ``reach_m``."""
-    d = norms(centres - points[:, None]) - radius_m - radii_m[None]
-    return np.asarray(d.min(axis=0) < reach_m)
 
 
 def route_gaps(route: Array, centres: Array, radius_m: float, radii_m: Array) -> Array:
@@ -134,9 +102,8 @@ def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
         # A robot whose matched centres all stay beyond the range, however far this sampling
         # time's updates move the way poses, exerts no force on them: it is left out (so the
         # field is the same whichever superset of robots the spatial index hands over).
-        moving, legs = all_predicted_centres(chord, speed_mps, robots)
-        keep = within_reach(chord.poses[1:-1], radius_m, moving, radii,
-                            near.d_r_m + near.travel_m)  # fmt: skip
+        moving, legs, clearances = all_predicted_centres(chord, speed_mps, radius_m, robots)
+        keep = clearances < near.d_r_m + near.travel_m
         robots, moving = tuple(n for n, k in zip(robots, keep, strict=True) if k), moving[:, keep]
         radii, legs = radii[keep], legs[:, keep]
         headings = unit_given(legs, norms(legs, keepdims=True), np.zeros(2))  # zero at a goal

@@ -26,13 +26,16 @@ from functools import cache
 
 import numpy as np
 
-from qpcoord.geometry import EPS_LENGTH_M, Array, norms, polygon_distance, unit, unit_given
+from qpcoord.geometry import EPS_LENGTH_M, Array, polygon_distance, unit
+from qpcoord.world.disc_clearance import disc_clearance
 
 #: The walls' order in :meth:`ObstacleField.clearance`: left, bottom, right, top; the coordinate
 #: each one bounds, its sign in the clearance, and its inward normal.
 _WALL_AXES = np.array([0, 1, 0, 1])
 _WALL_SIGNS = np.array([1.0, 1.0, -1.0, -1.0])
 _WALL_NORMALS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+#: The headings :func:`disc_clearance` is handed when it pushes nothing aside.
+_NO_HEADINGS = np.zeros((0, 0, 2))
 
 
 @cache
@@ -89,12 +92,12 @@ class ObstacleField:
             centres = self.disc_centres
             if centres.ndim == 2:
                 centres = np.broadcast_to(centres, (n_pts, *centres.shape))
-            rel = points[:, None, :] - centres
-            dist = norms(rel, keepdims=True)
-            ds.append(dist[..., 0] - radius_m - self.disc_radii_m[None])
-            normal = unit_given(rel, dist)
-            if repulsion and self.disc_headings is not None:
-                normal = aside(normal, self.disc_headings)
+            headings = self.disc_headings if repulsion else None
+            d, normal = disc_clearance(
+                points, centres, self.disc_radii_m, radius_m,
+                _NO_HEADINGS if headings is None else headings, headings is not None,
+            )  # fmt: skip
+            ds.append(d)
             ns.append(normal)
         for vertices in self.polygons:
             d, closest = polygon_distance(points, vertices)

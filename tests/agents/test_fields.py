@@ -9,6 +9,7 @@ import pytest
 from qpcoord import parse_scenario, solve
 from qpcoord.agents.fields import all_predicted_centres, planar_field
 from qpcoord.agents.protocol import Neighbour
+from qpcoord.agents.time_matching import points_ahead
 from qpcoord.chords.chord import Chord, Modification
 from qpcoord.geometry import Array
 from qpcoord.scenario.schema import Scenario
@@ -85,12 +86,12 @@ def test_all_predicted_centres_stack_the_ones_of_each_robot() -> None:
     others = [Neighbour(c[0], 0.3, 1.0, False, c, k + 1, 0.5 + k) for k, c in
               enumerate([rng.normal(size=(8, 2)), rng.normal(size=(5, 2))])]  # fmt: skip
     expected = np.stack([predicted_centres(me, 0.8, o) for o in others], axis=1)
-    np.testing.assert_array_equal(all_predicted_centres(me, 0.8, others)[0], expected)
+    np.testing.assert_array_equal(all_predicted_centres(me, 0.8, 0.3, others).centres, expected)
 
 
 def predicted_centres(me: Chord, speed_mps: float, other: Neighbour) -> Array:
     """The matched centres of one robot: (M, 2)."""
-    return all_predicted_centres(me, speed_mps, [other])[0][:, 0]
+    return all_predicted_centres(me, speed_mps, 0.3, [other]).centres[:, 0]
 
 
 def test_a_predicted_robot_heads_along_its_chord_and_stands_at_its_goal() -> None:
@@ -99,7 +100,7 @@ def test_a_predicted_robot_heads_along_its_chord_and_stands_at_its_goal() -> Non
     me = Chord.straight(np.zeros(2), np.array([5.0, 0.0]), 4, Modification.FIRST)
     other_chord = 0.25 * np.arange(12, dtype=float)[:, None] * np.array([[0.0, 1.0]])
     other = Neighbour(other_chord[0], 0.3, 1.0, False, other_chord, 5, 0.5)
-    _, legs = all_predicted_centres(me, 1.0, [other])
+    legs = all_predicted_centres(me, 1.0, 0.3, [other]).legs
     np.testing.assert_array_equal(legs[:, 0], [[0.0, 0.25]] * 3 + [[0.0, 0.0]])
     headings = np.array([[0.0, 1.0]] * 3 + [[0.0, 0.0]])
     near = surroundings(other, repulsion="predicted")
@@ -138,6 +139,59 @@ def test_a_robot_crossing_a_stream_is_not_swept_along_in_front_of_it(
     assert result.metrics.success and result.metrics.collisions == 0
     assert np.abs(result.trajectory("low")[:, 0]).max() < 2.5
     if update == "qp":
-        monkeypatch.setattr(obstacles, "aside", lambda normal, heading: normal)
+        plain = obstacles.disc_clearance
+
+        def straight_away(points: Array, centres: Array, radii_m: Array, radius_m: float,
+                          headings: Array, aside: bool) -> tuple[Array, Array]:  # fmt: skip
+            return plain(points, centres, radii_m, radius_m, headings, False)
+
+        monkeypatch.setattr(obstacles, "disc_clearance", straight_away)
         swept = solve(stream_crossing(), update)
         assert np.abs(swept.trajectory("low")[:, 0]).max() > 4.0
+
+
+def vectorised_points_ahead(chords: Array, pursued: np.ndarray, s_m: Array) -> tuple[Array, Array]:
+    """The matching as numpy computes it (the reference the compiled loops must reproduce)."""
+    legs = np.linalg.norm(np.diff(chords, axis=1), axis=2)
+    s = np.concatenate([np.zeros((chords.shape[0], 1)), np.cumsum(legs, axis=1)], axis=1)
+    along = np.maximum(s - s[np.arange(chords.shape[0]), pursued - 1][:, None], 0.0)
+    hi = np.sum(along[None] <= s_m[..., None], axis=2)
+    beyond = hi == along.shape[1]
+    hi = np.minimum(hi, along.shape[1] - 1)
+    lo = hi - 1
+    k = np.arange(chords.shape[0])[None]
+    s_lo, s_hi = along[k, lo], along[k, hi]
+    t = (s_m - s_lo) / np.where(beyond, 1.0, s_hi - s_lo)
+    leg = chords[k, hi] - chords[k, lo]
+    inside = chords[k, lo] + t[..., None] * leg
+    return np.where(beyond[..., None], chords[k, -1], inside), np.where(beyond[..., None], 0.0, leg)
+
+
+def test_compiled_matching_is_the_vectorised_one_bit_for_bit() -> None:
+    """Random chords of different lengths (numpy pads them with their goals; some are mostly
+    their goal already, some pursue their last way pose), arc lengths before, inside and beyond
+    their ends; and each robot's smallest clearance from its matched way pose."""
+    rng = np.random.default_rng(4)
+    for _ in range(300):
+        K = int(rng.integers(1, 8))
+        lengths = rng.integers(2, 25, K)
+        chords = [np.cumsum(rng.normal(scale=0.3, size=(P, 2)), axis=0) for P in lengths]
+        chords[0][lengths[0] // 2 :] = chords[0][lengths[0] // 2]
+        padded = np.stack([np.vstack([c, np.repeat(c[-1:], lengths.max() - len(c), 0)])
+                           for c in chords])  # fmt: skip
+        pursued = np.array([rng.integers(1, P) for P in lengths])
+        pursued[-1] = lengths[-1] - 1
+        s_m = rng.uniform(0.0, 1.5 * lengths.max() * 0.3, size=(int(rng.integers(1, 22)), K))
+        s_m[0] = 0.0
+        starts = np.concatenate([[0], np.cumsum(lengths)])
+        got = points_ahead(np.concatenate(chords), starts, pursued, s_m)
+        expected = vectorised_points_ahead(padded, pursued, s_m)
+        assert got[0].tobytes() == expected[0].tobytes()
+        assert got[1].tobytes() == expected[1].tobytes()
+    me = Chord.straight(np.zeros(2), np.array([3.0, 1.0]), 12, Modification.FIRST)
+    others = [Neighbour(c[0], 0.2 + 0.1 * k, 1.0, False, c, 1, 0.5 + k)
+              for k, c in enumerate(chords)]  # fmt: skip
+    matched = all_predicted_centres(me, 0.8, 0.3, others)
+    radii = np.array([o.radius_m for o in others])
+    d = np.linalg.norm(matched.centres - me.poses[1:-1, None], axis=2) - 0.3 - radii[None]
+    assert matched.clearances_m.tobytes() == d.min(axis=0).tobytes()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from qpcoord.geometry import norms, unit_given
 from qpcoord.world.obstacles import ObstacleField, aside
 
 EAST = np.array([1.0, 0.0])
@@ -64,3 +65,31 @@ def test_aside_keeps_the_side_of_the_normal_and_never_points_ahead() -> None:
     # The side kept is the normal's own.
     side = np.sign(h[:, 0] * out[:, 1] - h[:, 1] * out[:, 0])
     assert np.all(side[ahead] == np.sign(h[:, 0] * n[:, 1] - h[:, 1] * n[:, 0])[ahead])
+
+
+def test_compiled_disc_clearance_is_the_vectorised_one_bit_for_bit() -> None:
+    """The discs' columns of the clearance against numpy's ``|p - c| - r - R``,
+    :func:`~qpcoord.geometry.unit_given` and :func:`aside`: random points, discs and headings,
+    points on disc centres (the +y fallback), headings dead ahead (the right turn) and zero
+    headings (a robot at its goal)."""
+    rng = np.random.default_rng(8)
+    for trial in range(200):
+        N, K = int(rng.integers(1, 25)), int(rng.integers(1, 12))
+        points = rng.normal(size=(N, 2))
+        centres = points[:, None, :] + rng.normal(scale=0.8, size=(N, K, 2))
+        centres[0, 0] = points[0]
+        radii = rng.uniform(0.1, 0.5, K)
+        headings = rng.normal(size=(N, K, 2))
+        headings /= np.linalg.norm(headings, axis=2, keepdims=True)
+        headings[:, -1] = 0.0
+        rel = points[:, None, :] - centres
+        if trial % 2:
+            ahead = rel[1:, 0]  # point 0 sits on disc 0's centre
+            headings[1:, 0] = ahead / np.linalg.norm(ahead, axis=1, keepdims=True)
+        field = ObstacleField(disc_centres=centres, disc_radii_m=radii, disc_headings=headings)
+        dist = norms(rel, keepdims=True)
+        normal = unit_given(rel, dist)
+        for repulsion, expected_n in ((False, normal), (True, aside(normal, headings))):
+            d, n = field.clearance(points, 0.3, repulsion=repulsion)
+            assert d.tobytes() == (dist[..., 0] - 0.3 - radii[None]).tobytes()
+            assert n.tobytes() == expected_n.tobytes()
