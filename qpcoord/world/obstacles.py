@@ -36,6 +36,8 @@ _WALL_SIGNS = np.array([1.0, 1.0, -1.0, -1.0])
 _WALL_NORMALS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
 #: The headings :func:`disc_clearance` is handed when it pushes nothing aside.
 _NO_HEADINGS = np.zeros((0, 0, 2))
+#: The bounds it is handed when there are none.
+_NO_BOUNDS = np.zeros(4)
 
 
 @cache
@@ -88,7 +90,9 @@ class ObstacleField:
         n_pts = points.shape[0]
         ds: list[Array] = []
         ns: list[Array] = []
-        if self.disc_radii_m.shape[0]:
+        # Discs and, where no polygon comes between them in the columns, the walls in one pass.
+        walls_too = self.bounds is not None and not self.polygons
+        if self.disc_radii_m.shape[0] or walls_too:
             centres = self.disc_centres
             if centres.ndim == 2:
                 centres = np.broadcast_to(centres, (n_pts, *centres.shape))
@@ -96,7 +100,10 @@ class ObstacleField:
             d, normal = disc_clearance(
                 points, centres, self.disc_radii_m, radius_m,
                 _NO_HEADINGS if headings is None else headings, headings is not None,
+                _NO_BOUNDS if self.bounds is None else np.asarray(self.bounds, float), walls_too,
             )  # fmt: skip
+            if walls_too:
+                return d, normal
             ds.append(d)
             ns.append(normal)
         for vertices in self.polygons:

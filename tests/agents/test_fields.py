@@ -142,8 +142,9 @@ def test_a_robot_crossing_a_stream_is_not_swept_along_in_front_of_it(
         plain = obstacles.disc_clearance
 
         def straight_away(points: Array, centres: Array, radii_m: Array, radius_m: float,
-                          headings: Array, aside: bool) -> tuple[Array, Array]:  # fmt: skip
-            return plain(points, centres, radii_m, radius_m, headings, False)
+                          headings: Array, aside: bool, bounds: Array,
+                          walls: bool) -> tuple[Array, Array]:  # fmt: skip
+            return plain(points, centres, radii_m, radius_m, headings, False, bounds, walls)
 
         monkeypatch.setattr(obstacles, "disc_clearance", straight_away)
         swept = solve(stream_crossing(), update)

@@ -68,28 +68,55 @@ def test_aside_keeps_the_side_of_the_normal_and_never_points_ahead() -> None:
 
 
 def test_compiled_disc_clearance_is_the_vectorised_one_bit_for_bit() -> None:
-    """The discs' columns of the clearance against numpy's ``|p - c| - r - R``,
-    :func:`~qpcoord.geometry.unit_given` and :func:`aside`: random points, discs and headings,
-    points on disc centres (the +y fallback), headings dead ahead (the right turn) and zero
-    headings (a robot at its goal)."""
+    """The discs' and walls' columns of the clearance against numpy's ``|p - c| - r - R``,
+    :func:`~qpcoord.geometry.unit_given` and :func:`aside`, and ``x - xmin - r`` etc.: random
+    points, discs and headings, points on disc centres (the +y fallback), headings dead ahead
+    (the right turn) and zero headings (a robot at its goal); with walls and without, with a
+    polygon between discs and walls and without."""
     rng = np.random.default_rng(8)
+    square = np.array([[3.0, 3.0], [4.0, 3.0], [4.0, 4.0], [3.0, 4.0]])
+    bounds = np.array([-2.5, -3.0, 2.0, 3.5])
     for trial in range(200):
-        N, K = int(rng.integers(1, 25)), int(rng.integers(1, 12))
+        N, K = int(rng.integers(1, 25)), int(rng.integers(0, 12))
         points = rng.normal(size=(N, 2))
         centres = points[:, None, :] + rng.normal(scale=0.8, size=(N, K, 2))
-        centres[0, 0] = points[0]
+        if K:
+            centres[0, 0] = points[0]
         radii = rng.uniform(0.1, 0.5, K)
         headings = rng.normal(size=(N, K, 2))
         headings /= np.linalg.norm(headings, axis=2, keepdims=True)
-        headings[:, -1] = 0.0
+        if K:
+            headings[:, -1] = 0.0
         rel = points[:, None, :] - centres
-        if trial % 2:
+        if trial % 2 and K:
             ahead = rel[1:, 0]  # point 0 sits on disc 0's centre
             headings[1:, 0] = ahead / np.linalg.norm(ahead, axis=1, keepdims=True)
-        field = ObstacleField(disc_centres=centres, disc_radii_m=radii, disc_headings=headings)
+        box = bounds if trial % 3 else None
+        polygons = (square,) if trial % 5 == 0 else ()
+        field = ObstacleField(disc_centres=centres, disc_radii_m=radii, disc_headings=headings,
+                              bounds=box, polygons=polygons)  # fmt: skip
         dist = norms(rel, keepdims=True)
         normal = unit_given(rel, dist)
-        for repulsion, expected_n in ((False, normal), (True, aside(normal, headings))):
+        plain_d = dist[..., 0] - 0.3 - radii[None]
+        for repulsion, disc_n in ((False, normal), (True, aside(normal, headings))):
             d, n = field.clearance(points, 0.3, repulsion=repulsion)
-            assert d.tobytes() == (dist[..., 0] - 0.3 - radii[None]).tobytes()
-            assert n.tobytes() == expected_n.tobytes()
+            assert d[:, :K].tobytes() == plain_d.tobytes()
+            assert n[:, :K].tobytes() == disc_n.tobytes()
+            if box is not None:
+                walls_d = (
+                    np.stack(
+                        [
+                            points[:, 0] - box[0],
+                            points[:, 1] - box[1],
+                            box[2] - points[:, 0],
+                            box[3] - points[:, 1],
+                        ],
+                        1,
+                    )
+                    - 0.3
+                )
+                walls_n = np.broadcast_to([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]],
+                                          (N, 4, 2))  # fmt: skip
+                assert d[:, -4:].tobytes() == walls_d.tobytes()
+                assert n[:, -4:].tobytes() == np.ascontiguousarray(walls_n).tobytes()
+            assert d.shape[1] == K + len(polygons) + (4 if box is not None else 0)

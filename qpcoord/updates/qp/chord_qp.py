@@ -64,9 +64,10 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from qpcoord.chords.chord import Chord
-from qpcoord.chords.forces import ChordParams, elastic_force
+from qpcoord.chords.forces import ChordParams
 from qpcoord.geometry import Array, Mask
 from qpcoord.updates.qp.hessian import chord_hessian_values
+from qpcoord.updates.qp.residual import elastic_and_net_force
 from qpcoord.world.obstacles import ObstacleField
 
 Coupling = Literal["chord", "pose"]
@@ -295,7 +296,6 @@ class ChordQp:
         """
         p, s = self.params, self.settings
         M, K = self.M, field.count
-        ef = elastic_force(chord.poses, p.k_c)
         if K:
             d, n = field.clearance(chord.poses[1:-1], p.radius_m, repulsion=True)
         else:
@@ -308,10 +308,11 @@ class ChordQp:
         active = np.flatnonzero(gap > 0)
         pattern = self.pattern(K, active)
         moving = chord.movable()[1:-1]
-        net = ef  # with no pair in range Eq. 3 is zero
-        if active.size:
-            net = ef + p.k_r * np.einsum("nk,nkd->nd", np.maximum(gap, 0.0).reshape(M, K), n)
-        rest = float(np.abs(np.where(moving[:, None], net, 0.0)).max(initial=0.0)) <= AT_REST
+        # With no pair in range Eq. 3 is zero.
+        ef, largest = elastic_and_net_force(
+            chord.poses, p.k_c, gap.reshape(M, K), n, p.k_r, moving, bool(active.size)
+        )
+        rest = largest <= AT_REST
         if s.d_safe_m is not None:
             rest = rest and bool(np.all(d.ravel()[active] >= s.d_safe_m))
         return Linearisation(
