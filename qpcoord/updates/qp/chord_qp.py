@@ -66,6 +66,7 @@ from numpy.typing import NDArray
 from qpcoord.chords.chord import Chord
 from qpcoord.chords.forces import ChordParams
 from qpcoord.geometry import Array, Mask
+from qpcoord.updates.qp.assembly import qp_vectors
 from qpcoord.updates.qp.hessian import chord_hessian_values
 from qpcoord.updates.qp.residual import elastic_and_net_force
 from qpcoord.world.obstacles import ObstacleField
@@ -325,27 +326,21 @@ class ChordQp:
         return self.qp_of(self.linearise(chord, field))
 
     def qp_of(self, at: Linearisation) -> ChordQpData:
-        """The QP of one iteration at the linearisation ``at``."""
+        """The QP of one iteration at the linearisation ``at`` (:mod:`.assembly`)."""
         s, pattern = self.settings, at.pattern
-        pairs, ns = pattern.pairs, pattern.n_slack
-        in_range = at.gap[pairs] > 0
-        normals = at.normals[pairs]
-        q = np.concatenate([-at.ef.ravel(), np.zeros(ns)])
-        values = [np.ones(pattern.n), np.concatenate([normals, np.ones((ns, 1))], axis=1).ravel()]
-        box = np.repeat(np.where(at.moving, s.trust_region_m, 0.0), 2)
-        lower = [-box, np.zeros(ns), np.where(in_range, at.gap[pairs], -np.inf)]
-        upper = [box, np.full(ns, np.inf), np.full(ns, np.inf)]
-        if s.d_safe_m is not None:
-            values.append(at.hard_normals[pairs].ravel())
-            lower.append(np.where(in_range, s.d_safe_m - at.clearances[pairs], -np.inf))
-            upper.append(np.full(ns, np.inf))
+        hard = s.d_safe_m is not None
+        q, A_data, lower, upper = qp_vectors(
+            at.ef, at.gap, at.normals, at.hard_normals, at.clearances, pattern.pairs, at.moving,
+            s.trust_region_m, s.d_safe_m if s.d_safe_m is not None else 0.0, hard,
+            pattern.A.perm,
+        )  # fmt: skip
         return ChordQpData(
             pattern=pattern,
             q=q,
-            P_data=self.hessian_values(at.points, ns)[pattern.P.perm],
-            A_data=np.concatenate(values)[pattern.A.perm],
-            lower=np.concatenate(lower),
-            upper=np.concatenate(upper),
+            P_data=self.hessian_values(at.points, pattern.n_slack)[pattern.P.perm],
+            A_data=A_data,
+            lower=lower,
+            upper=upper,
             at_rest=at.at_rest,
         )
 
