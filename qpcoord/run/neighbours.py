@@ -23,6 +23,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
@@ -49,13 +50,42 @@ def robots_in_reach(
 
 def bounding_circle(points: Array) -> tuple[Array, float]:
     """A circle (centre, radius) holding ``points`` (P, 2): the centre of their bounding box."""
-    centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
-    return centre, float(norms(points - centre).max())
+    return _circle_about_box(np.ascontiguousarray(points, dtype=np.float64), _NO_POINT, False)
 
 
 def chord_circle(chord: Array, position: Array) -> tuple[Array, float]:
     """:func:`bounding_circle` of a chord (P, 2) with its robot's position (2,)."""
-    return bounding_circle(np.vstack([chord, position]))
+    return _circle_about_box(
+        np.ascontiguousarray(chord, dtype=np.float64), np.asarray(position, np.float64), True
+    )
+
+
+#: The position :func:`_circle_about_box` is handed when there is none.
+_NO_POINT = np.zeros(2)
+
+
+@njit(cache=True)
+def _circle_about_box(points: Array, extra: Array, with_extra: bool) -> tuple[Array, float]:
+    """The centre ``(min + max) / 2`` of the bounding box of ``points`` (and ``extra``) and the
+    largest distance from it: numpy's values bit for bit (minima, maxima and the largest are
+    exact in any order), compiled because every robot's circle is renewed after its update."""
+    lo = points[0].copy() if points.shape[0] else extra.copy()
+    hi = lo.copy()
+    for i in range(points.shape[0]):
+        for a in range(2):
+            lo[a] = min(lo[a], points[i, a])
+            hi[a] = max(hi[a], points[i, a])
+    if with_extra:
+        for a in range(2):
+            lo[a] = min(lo[a], extra[a])
+            hi[a] = max(hi[a], extra[a])
+    centre = 0.5 * (lo + hi)
+    radius = 0.0
+    for i in range(points.shape[0] + (1 if with_extra else 0)):
+        x, y = (points[i, 0], points[i, 1]) if i < points.shape[0] else (extra[0], extra[1])
+        dx, dy = x - centre[0], y - centre[1]
+        radius = max(radius, np.sqrt(dx * dx + dy * dy))
+    return centre, radius
 
 
 def bounding_circles(chords: Sequence[Array], positions: Array) -> tuple[Array, Array]:
