@@ -309,7 +309,7 @@ class ChordQp:
         active = np.flatnonzero(gap > 0)
         pattern = self.pattern(K, active)
         moving = chord.movable()[1:-1]
-        # With no pair in range Eq. 3 is zero.
+        # Eq. 3 adds to Eq. 2 only with a pair in range.
         ef, largest = elastic_and_net_force(
             chord.poses, p.k_c, gap.reshape(M, K), n, p.k_r, moving, bool(active.size)
         )
