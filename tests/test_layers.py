@@ -132,14 +132,19 @@ def test_the_reader_sees_lazy_imports_and_skips_type_only_ones(tmp_path: Path) -
 @pytest.mark.parametrize(
     ("statement", "heavy"),
     [
-        ("import qpcoord", ("mujoco", "pinocchio", "casadi")),
+        ("import qpcoord", ("mujoco", "pinocchio", "casadi", "control")),
         (
             "from qpcoord import load_scenario, solve; "
             "solve(load_scenario('problems/paper/fig7_basic.yaml'), 'qp')",
             ("mujoco", "pinocchio", "casadi"),
         ),
+        (
+            "from qpcoord import solve; from qpcoord.scenario.generate import scenario; "
+            "solve(scenario('random', 4, 0, model='xavier'), 'qp')",
+            ("mujoco", "pinocchio", "casadi", "control"),
+        ),
     ],
-    ids=["import", "planar-run"],
+    ids=["import", "planar-run", "holonomic-run"],
 )
 def test_heavy_libraries_load_only_on_demand(statement: str, heavy: tuple[str, ...]) -> None:
     code = f"{statement}; import sys; print([m for m in {heavy!r} if m in sys.modules])"

@@ -37,13 +37,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cache
+from types import ModuleType
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
 
 from qpcoord.geometry import Array, wrap_angle
 from qpcoord.motion.base import unicycle_limits
 from qpcoord.robots.model import Drive, RobotModel
+
+if TYPE_CHECKING:
+    import control as ct
 
 #: Lowest reference speed the gain schedule uses (m/s); see the module docstring.
 V_FLOOR_MPS = 0.1
@@ -52,6 +56,15 @@ SCHEDULE_FRACTIONS = np.linspace(-1.0, 1.0, 21)
 #: LQR weights (Bryson's rule): acceptable errors and inputs.
 ERROR_SCALE = np.array([0.05, 0.05, 0.1])  # m, m, rad
 INPUT_FRACTION = 0.5  # of the top speed and turn rate
+
+
+@cache
+def _control() -> ModuleType:
+    """python-control, loaded when a base is first tracked: it takes longer to import than the
+    rest of qpcoord together, and holonomic robots never need it."""
+    import control
+
+    return control
 
 
 def _unicycle_rhs(t: float, x: Array, u: Array, params: dict[str, float]) -> Array:
@@ -66,10 +79,10 @@ def plant(model: RobotModel, name: str = "base") -> ct.NonlinearIOSystem:
     """The ``nlsys`` plant of a base: unicycle inputs (v, w), holonomic inputs (vx, vy, w)."""
     states = ["x", "y", "theta"]
     if model.drive is Drive.HOLONOMIC:
-        return ct.nlsys(
+        return _control().nlsys(
             _holonomic_rhs, None, inputs=["vx", "vy", "w"], outputs=states, states=states, name=name
         )
-    return ct.nlsys(
+    return _control().nlsys(
         _unicycle_rhs, None, inputs=["v", "w"], outputs=states, states=states, name=name
     )
 
@@ -77,7 +90,9 @@ def plant(model: RobotModel, name: str = "base") -> ct.NonlinearIOSystem:
 def step_plant(system: ct.NonlinearIOSystem, state: Array, u: Array, dt_s: float) -> Array:
     """The plant's state after ``dt_s`` with the input held (python-control simulation)."""
     inputs = np.tile(np.asarray(u, float)[:, None], (1, 2))
-    response = ct.input_output_response(system, [0.0, dt_s], inputs, np.asarray(state, float))
+    response = _control().input_output_response(
+        system, [0.0, dt_s], inputs, np.asarray(state, float)
+    )
     return np.asarray(response.states[:, -1])
 
 
@@ -120,7 +135,7 @@ class LqrSchedule:
             np.abs(speeds) < V_FLOOR_MPS, np.where(speeds < 0, -1, 1) * V_FLOOR_MPS, speeds
         )
         speeds = np.unique(speeds)
-        gains = np.stack([ct.lqr(*error_dynamics(float(v)), Q, R)[0] for v in speeds])
+        gains = np.stack([_control().lqr(*error_dynamics(float(v)), Q, R)[0] for v in speeds])
         speeds.setflags(write=False)
         gains.setflags(write=False)
         return cls(speeds=speeds, gains=gains)
@@ -169,7 +184,7 @@ class UnicycleTracker:
         def out(t: float, x: Array, u: Array, params: dict[str, float]) -> Array:
             return self.raw(u[5:8], u[0:3], u[3:5])
 
-        return ct.nlsys(
+        return _control().nlsys(
             None, out, name=name, outputs=["v", "w"],
             inputs=["xd", "yd", "thetad", "vd", "wd", "x", "y", "theta"],
         )  # fmt: skip
@@ -183,7 +198,7 @@ def closed_loop_response(
     ``ref`` (T, 3) and ``u_ref`` (T, 2) are the reference's states and inputs at ``times``.
     """
     base = plant(model, "base")
-    loop = ct.interconnect(
+    loop = _control().interconnect(
         [base, tracker.system()],
         connections=[
             ["base.v", "tracker.v"], ["base.w", "tracker.w"],
@@ -192,7 +207,7 @@ def closed_loop_response(
         inplist=["tracker.xd", "tracker.yd", "tracker.thetad", "tracker.vd", "tracker.wd"],
         outlist=["base.x", "base.y", "base.theta"],
     )  # fmt: skip
-    response = ct.input_output_response(
+    response = _control().input_output_response(
         loop, times, np.hstack([ref, u_ref]).T, np.asarray(x0, float),
         solve_ivp_kwargs={"max_step": float(times[1] - times[0])},
     )  # fmt: skip
