@@ -125,7 +125,11 @@ def test_a_terminated_worker_ends_at_once_though_the_batch_catches_sigterm() -> 
         (worker,) = pool._processes.values()
         time.sleep(0.2)  # inside the task
         worker.terminate()
-        worker.join(timeout=3)
+        # The pool's own thread reaps its workers too: a join here can return while that thread
+        # has collected the exit but not yet recorded it, so wait for the exit code itself.
+        deadline = time.monotonic() + 3
+        while worker.exitcode is None and time.monotonic() < deadline:
+            time.sleep(0.01)
         assert worker.exitcode == -signal.SIGTERM
     finally:
         signal.signal(signal.SIGTERM, previous)
