@@ -8,6 +8,7 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
@@ -17,6 +18,13 @@ Mask = NDArray[np.bool_]
 
 #: Below this length (m) a direction is considered undefined.
 EPS_LENGTH_M = 1e-12
+
+
+@njit(cache=True)
+def positive_part(x: float) -> float:
+    """``np.maximum(x, 0.0)`` of one number, for compiled loops that must give numpy's values:
+    ``x`` where ``x >= 0`` (a signed zero kept) or NaN, else 0."""
+    return x if (x >= 0.0 or x != x) else 0.0
 
 
 def norms(v: Array, *, keepdims: bool = False) -> Array:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from qpcoord.geometry import Array, Index
+from qpcoord.geometry import Array, Index, positive_part
 
 
 @njit(cache=True)
@@ -40,8 +40,7 @@ def arc_lengths_ahead(chord: Array, pursued: int) -> Array:
     start = s[pursued - 1] if pursued >= 1 else s[P - 1]  # numpy's index -1 when pursued is 0
     out = np.empty(P)
     for i in range(P):
-        x = s[i] - start
-        out[i] = x if (x >= 0.0 or x != x) else 0.0  # np.maximum(x, 0.0)
+        out[i] = positive_part(s[i] - start)
     return out
 
 

@@ -22,29 +22,16 @@ from anything that stands, ``n' = n``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cache
 
 import numpy as np
 
 from qpcoord.geometry import EPS_LENGTH_M, Array, polygon_distance, unit
 from qpcoord.world.disc_clearance import disc_clearance
 
-#: The walls' order in :meth:`ObstacleField.clearance`: left, bottom, right, top; the coordinate
-#: each one bounds, its sign in the clearance, and its inward normal.
-_WALL_AXES = np.array([0, 1, 0, 1])
-_WALL_SIGNS = np.array([1.0, 1.0, -1.0, -1.0])
-_WALL_NORMALS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
 #: The headings :func:`disc_clearance` is handed when it pushes nothing aside.
 _NO_HEADINGS = np.zeros((0, 0, 2))
 #: The bounds it is handed when there are none.
 _NO_BOUNDS = np.zeros(4)
-
-
-@cache
-def _wall_normals(n_pts: int) -> Array:
-    """The walls' normals for ``n_pts`` points, (n_pts, 4, 2), read-only (made once per count:
-    a chord update asks for them at every iteration)."""
-    return np.broadcast_to(_WALL_NORMALS, (n_pts, 4, 2))
 
 
 @dataclass(frozen=True)
@@ -87,41 +74,29 @@ class ObstacleField:
 
         Per-way-pose disc centres (N, K, 2) must have N equal to ``points.shape[0]``.
         """
-        n_pts = points.shape[0]
-        ds: list[Array] = []
-        ns: list[Array] = []
-        # Discs and, where no polygon comes between them in the columns, the walls in one pass.
-        walls_too = self.bounds is not None and not self.polygons
-        if self.disc_radii_m.shape[0] or walls_too:
-            centres = self.disc_centres
-            if centres.ndim == 2:
-                centres = np.broadcast_to(centres, (n_pts, *centres.shape))
-            headings = self.disc_headings if repulsion else None
-            d, normal = disc_clearance(
-                points, centres, self.disc_radii_m, radius_m,
-                _NO_HEADINGS if headings is None else headings, headings is not None,
-                _NO_BOUNDS if self.bounds is None else np.asarray(self.bounds, float), walls_too,
-            )  # fmt: skip
-            if walls_too:
-                return d, normal
-            ds.append(d)
-            ns.append(normal)
+        n_pts, K = points.shape[0], self.disc_radii_m.shape[0]
+        centres = self.disc_centres
+        if centres.ndim == 2:
+            centres = np.broadcast_to(centres, (n_pts, *centres.shape))
+        headings = self.disc_headings if repulsion else None
+        # Discs, then the walls (left, bottom, right, top) in one compiled pass.
+        d, n = disc_clearance(
+            points, centres, self.disc_radii_m, radius_m,
+            _NO_HEADINGS if headings is None else headings, headings is not None,
+            _NO_BOUNDS if self.bounds is None else np.asarray(self.bounds, float),
+            self.bounds is not None,
+        )  # fmt: skip
+        if not self.polygons:
+            return d, n
+        ds, ns = [d[:, :K]], [n[:, :K]]
         for vertices in self.polygons:
-            d, closest = polygon_distance(points, vertices)
+            distance, closest = polygon_distance(points, vertices)
             away = unit(points - closest)
             # Inside the polygon the way out is toward the closest boundary point.
-            away = np.where((d < 0)[:, None], -away, away)
-            ds.append((d - radius_m)[:, None])
+            away = np.where((distance < 0)[:, None], -away, away)
+            ds.append((distance - radius_m)[:, None])
             ns.append(away[:, None, :])
-        if self.bounds is not None:
-            # x - xmin, y - ymin, xmax - x, ymax - y in one go (the same values: a - b is
-            # a + (-b) exactly, and so is a product by -1).
-            offsets = np.asarray(self.bounds) * -_WALL_SIGNS  # -xmin, -ymin, xmax, ymax
-            ds.append(points[:, _WALL_AXES] * _WALL_SIGNS + offsets - radius_m)
-            ns.append(_wall_normals(n_pts))
-        if not ds:
-            return np.zeros((n_pts, 0)), np.zeros((n_pts, 0, 2))
-        return np.concatenate(ds, axis=1), np.concatenate(ns, axis=1)
+        return np.concatenate([*ds, d[:, K:]], axis=1), np.concatenate([*ns, n[:, K:]], axis=1)
 
 
 def aside(normal: Array, heading: Array) -> Array:

@@ -38,16 +38,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from qpcoord.geometry import Array
-
-#: Below this length (m) a leg, a sum of legs or a tangent counts as zero (as in Eq. 2's code).
-_TINY_M = 1e-12
-
-
-@njit(cache=True)
-def _positive_part(x: float) -> float:
-    """``np.maximum(x, 0.0)``: ``x`` where ``x >= 0`` (a signed zero kept) or NaN, else 0."""
-    return x if (x >= 0.0 or x != x) else 0.0
+from qpcoord.geometry import EPS_LENGTH_M, Array, positive_part
 
 
 @njit(cache=True)
@@ -63,7 +54,7 @@ def _elastic_jacobian_blocks(points: Array, k_c: float) -> tuple[Array, Array, A
         vy = points[i + 1, 1] - points[i, 1]
         leg = np.sqrt(vx * vx + vy * vy)
         length[i] = leg
-        safe = _TINY_M if leg < _TINY_M else leg  # np.maximum: NaN stays NaN
+        safe = EPS_LENGTH_M if leg < EPS_LENGTH_M else leg  # np.maximum: NaN stays NaN
         along[i, 0], along[i, 1] = vx / safe, vy / safe
     before, here, after = np.empty((M, 4)), np.empty((M, 4)), np.empty((M, 4))
     tau = np.empty((M, 2))
@@ -71,8 +62,8 @@ def _elastic_jacobian_blocks(points: Array, k_c: float) -> tuple[Array, Array, A
         a, b = length[j], length[j + 1]
         ua0, ua1, ub0, ub1 = along[j, 0], along[j, 1], along[j + 1, 0], along[j + 1, 1]
         total = a + b
-        if total < _TINY_M:
-            total = _TINY_M
+        if total < EPS_LENGTH_M:
+            total = EPS_LENGTH_M
         total2 = total * total
         f_prev, f_next = -(b / total2), -(a / total2)
         dp0, dp1 = f_prev * ua0, f_prev * ua1
@@ -96,7 +87,7 @@ def _elastic_jacobian_blocks(points: Array, k_c: float) -> tuple[Array, Array, A
         after[j, 2] = k_c * (z_next + c1 * dn0)
         after[j, 3] = k_c * (w + c1 * dn1)
         norm = np.sqrt(c0 * c0 + c1 * c1)
-        if norm > _TINY_M:
+        if norm > EPS_LENGTH_M:
             tau[j, 0], tau[j, 1] = c0 / norm, c1 / norm
         else:
             tau[j, 0], tau[j, 1] = 0.0, 0.0
@@ -139,8 +130,8 @@ def chord_hessian_values(
             o = first_off + 4 * (j - 1)
             row0 += abs(out[o]) + abs(out[o + 2])
             row1 += abs(out[o + 1]) + abs(out[o + 3])
-        d00 = d00 + _positive_part(row0 - d00)
-        d11 = d11 + _positive_part(row1 - d11)
+        d00 = d00 + positive_part(row0 - d00)
+        d11 = d11 + positive_part(row1 - d11)
         extra0, extra1 = mu_extra * tau[j, 0], mu_extra * tau[j, 1]
         out[3 * j] = d00 + (mu + extra0 * tau[j, 0])
         out[3 * j + 1] = d01 + (0.0 + extra0 * tau[j, 1])

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from qpcoord.geometry import Array, Mask
+from qpcoord.geometry import Array, Mask, positive_part
 
 
 @njit(cache=True)
@@ -49,8 +49,7 @@ def elastic_and_net_force(
         if repulsion:
             s0, s1 = 0.0, 0.0
             for k in range(K):
-                g = gap[j, k]
-                g = g if (g >= 0.0 or g != g) else 0.0  # np.maximum(g, 0.0)
+                g = positive_part(gap[j, k])
                 s0 += g * normals[j, k, 0]
                 s1 += g * normals[j, k, 1]
             e0, e1 = e0 + k_r * s0, e1 + k_r * s1
