@@ -11,6 +11,14 @@ shortcut has laid the chord along a new path (its *route*), parked robots take t
 the goal's clearance and the route's -- a gap between a parked robot and a wall narrower than
 ``2 d_r`` plus the robot's diameter would otherwise push the way poses back out of it.
 
+No range toward another robot, moving or parked, exceeds the clearance between the two robots'
+goals: with every robot home no pair may be in range, or the configuration the run ends in is
+no equilibrium of Eq. 3. Robots of one priority level see each other, and two of them with goals
+closer than ``d_r`` pushed each other off their goals in turn -- one settles, the other arrives
+and pushes it off, and so on -- until the time limit: navground's corridors and 32-agent cross
+with every priority equal (robots hovering 0.2 m from goals 0.1 m apart). A robot parked at its
+goal and one in its range were covered before; this covers two that arrive.
+
 Moving robots are repelled from where they are (``repulsion: current``, the paper's choice), or
 from where they will be (``predicted``): each of my way poses from the point of the other's chord
 it reaches when I reach that way pose, both chords travelled at top speed. Matching by time, not
@@ -81,6 +89,16 @@ def robot_ranges(robots: Sequence[Neighbour], d_r_m: float, gaps_m: Array) -> Ar
     return np.where(parked, np.clip(gaps_m, 0.0, d_r_m), d_r_m)
 
 
+def within_goal_gaps(ranges_m: Array, robots: Sequence[Neighbour], radii_m: Array, goal: Array,
+                     radius_m: float) -> Array:  # fmt: skip
+    """``ranges_m`` toward ``robots`` (of ``radii_m``), none more than the clearance between my
+    goal and the robot's (its chord's last way pose): with every robot home, no pair may be in
+    range."""
+    ends = np.array([n.chord[-1] for n in robots], float).reshape(-1, 2)
+    goal_gaps = np.linalg.norm(ends - goal, axis=1) - radius_m - radii_m
+    return np.minimum(ranges_m, np.maximum(goal_gaps, 0.0))
+
+
 def route_gaps(route: Array, centres: Array, radius_m: float, radii_m: Array) -> Array:
     """Clearance of a robot of ``radius_m`` moving along ``route`` (P, 2) from discs (K,)."""
     if route.shape[0] < 2:
@@ -128,7 +146,14 @@ def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
         disc_radii_m=np.concatenate([radii, world.circle_radii_m]),
         polygons=world.polygons,
         bounds=world.bounds,
-        ranges_m=np.concatenate([robot_ranges(robots, near.d_r_m, gaps), static_ranges_m]),
+        ranges_m=np.concatenate(
+            [
+                within_goal_gaps(
+                    robot_ranges(robots, near.d_r_m, gaps), robots, radii, goal, radius_m
+                ),
+                static_ranges_m,
+            ]
+        ),
     )
 
 

@@ -27,6 +27,44 @@ def test_a_parked_robot_repels_only_within_the_gap_its_goal_leaves() -> None:
     np.testing.assert_allclose(field.ranges(0.8)[:2], [gap, 0.8])
 
 
+def test_no_range_toward_a_robot_exceeds_the_clearance_between_our_goals() -> None:
+    """A moving robot whose goal (its chord's last way pose) lies 0.1 m from mine, clearance,
+    repels within 0.1 m, in either repulsion mode; one whose goal is far, within ``d_r``; a
+    parked one within the smaller of its gap to my goal and our goals' clearance."""
+    me = Chord.straight(np.zeros(2), np.array([3.0, 0.0]), 10, Modification.FIRST)
+    coming = Neighbour(np.array([3.0, 3.0]), 0.3, 1.0, False,
+                       np.linspace([3.0, 3.0], [3.0, 0.7], 12), 1, 0.6)  # fmt: skip
+    far = Neighbour(np.array([1.0, 1.0]), 0.3, 1.0, False,
+                    np.linspace([1.0, 1.0], [1.0, 4.0], 12), 1, 0.6)  # fmt: skip
+    parked = neighbour(2.2, -0.7, parked=True)
+    for repulsion in ("current", "predicted"):
+        near = surroundings(coming, far, parked, repulsion=repulsion, d_r=0.8, travel=5.0)
+        field = planar_field(near, me, me.goal, 0.3, 1.0, np.full(4, 0.8))
+        parked_gap = float(np.hypot(0.8, 0.7)) - 0.6
+        np.testing.assert_allclose(field.ranges(0.8)[:3], [0.1, 0.8, parked_gap], atol=1e-12)
+
+
+@pytest.mark.parametrize("update", ["qp", "force"])
+@pytest.mark.parametrize(
+    "starts, goals",
+    [
+        ([[-3.0, 0.36], [-4.0, -0.36]], [[2.0, 0.36], [2.0, -0.36]]),  # one after the other
+        ([[-3.0, 0.36], [3.0, -0.36]], [[0.0, 0.36], [0.0, -0.36]]),  # from either side
+        ([[-3.0, -3.0], [3.0, -3.0]], [[0.0, 0.0], [0.5, -0.5]]),  # diagonal neighbours
+    ],
+)
+def test_two_robots_of_one_priority_with_goals_closer_than_d_r_both_arrive(
+    update: str, starts: list[list[float]], goals: list[list[float]]
+) -> None:
+    """Goals 0.1 m apart (clearance), both robots of the default priority: before the ranges
+    were capped by the goals' clearance neither ever settled -- each pushed the other off its
+    goal in turn -- in any of these scenes, with either update."""
+    robots = [{"name": f"r{k}", "model": "xavier", "start": [*s, 0.0], "goal": [*g, 0.0]}
+              for k, (s, g) in enumerate(zip(starts, goals, strict=True))]  # fmt: skip
+    result = solve(parse_scenario(scenario_dict(robots=robots)), update)
+    assert result.metrics.success and result.metrics.collisions == 0
+
+
 def test_predicted_repulsion_matches_way_poses_by_time_at_top_speed() -> None:
     """My way poses 1 m apart at 1 m/s are reached at 1, 2, 3, 4 s; the other robot, at
     0.5 m/s along a chord of 0.25 m steps from the way pose before the one it pursues (y = 1),
