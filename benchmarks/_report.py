@@ -10,8 +10,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 class Report:
-    def __init__(self, name: str, title: str, *, write: bool) -> None:
-        self.path = ROOT / "results" / "bench" / f"{name}.md"
+    def __init__(self, name: str, title: str, *, write: bool, stem: str | None = None) -> None:
+        """``name`` the script's; ``stem`` the file's, if it is not the script's."""
+        self.path = ROOT / "results" / "bench" / f"{stem or name}.md"
         self.lines = [f"# {title} (python benchmarks/{name}.py)", ""]
         self.write = write
 

@@ -10,9 +10,9 @@ every machine), and prints each run and the spread of the makespans: how much of
 between two versions on one scene is the version, and how much the draw.
 
 Run: ``python benchmarks/sensitivity.py [--scene FILE] [--copies 10] [--shift 0.001]
-[--update qp] [--reference S] [--workers 2]`` (``--reference``: a makespan to divide by, as
-the best peer's in ``vs_peers.py``; ``--quick``: navground's 8-agent cross and two copies, no
-file).
+[--update qp] [--reference S] [--ranked] [--workers 2]`` (``--reference``: a makespan to divide
+by, as the best peer's in ``vs_peers.py``; ``--ranked``: every robot ``priority: auto``, written
+to ``sensitivity-ranked.md``; ``--quick``: navground's 8-agent cross and two copies, no file).
 """
 
 from __future__ import annotations
@@ -78,6 +78,10 @@ def main() -> None:
     parser.add_argument("--shift", type=float, default=0.001, help="largest shift per axis (m)")
     parser.add_argument("--update", default="qp", choices=("qp", "force"))
     parser.add_argument("--reference", type=float, default=None, help="makespan to divide by (s)")
+    parser.add_argument(
+        "--ranked", action="store_true",
+        help="every robot priority: auto (to sensitivity-ranked.md)",
+    )  # fmt: skip
     parser.add_argument("--workers", type=int, default=1, help="processes, one run each")
     args = parser.parse_args()
     if args.quick:
@@ -89,9 +93,15 @@ def main() -> None:
     except QpcoordError as error:
         parser.error(str(error))
     data = yaml.safe_load(args.scene.read_text())
+    if args.ranked:
+        for robot in data["robots"]:
+            robot["priority"] = "auto"
+    ranked = ", every robot priority: auto" if args.ranked else ""
     report = Report(
-        "sensitivity", f"{data['name']}, {args.update}: the scene and {args.copies} copies with "
-        f"starts shifted by up to {args.shift * 1e3:g} mm", write=not args.quick,
+        "sensitivity",
+        f"{data['name']}{ranked}, {args.update}: the scene and {args.copies} copies with starts "
+        f"shifted by up to {args.shift * 1e3:g} mm", write=not args.quick,
+        stem="sensitivity-ranked" if args.ranked else None,
     )  # fmt: skip
     jobs = [(data, k, args.shift, args.update) for k in range(args.copies + 1)]
     with ProcessPoolExecutor(args.workers) as pool:

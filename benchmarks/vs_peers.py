@@ -9,7 +9,8 @@ Scenes (written to ``benchmarks/scenes/`` as qpcoord scenario files, the peers r
   made one-way (each agent's first target is its goal; agents sharing a target get goals spread
   across its approach, 1 m apart); the corridor made finite (each agent's goal half the corridor's
   length ahead of its start, the corridor long enough for it; its walls the world's bounds).
-  Their robots have ``priority: auto``.
+  Their robots have no priorities, as navground's agents have none: qpcoord's default, one level
+  in which every robot avoids every other.
 * the ``circle``, ``crossing``, ``corridor`` and ``random`` families (seed 0), all Xavier
   (holonomic) and mixed catalog robots (differential and skid-steer bases, manipulators as bases).
 
@@ -105,7 +106,6 @@ def _robot(k: int, start: Any, heading: float, goal: Any) -> dict[str, Any]:
     return {
         "name": f"a{k:02d}",
         "model": AGENT_MODEL,
-        "priority": "auto",
         "start": [round(float(start[0]), 4), round(float(start[1]), 4), round(float(heading), 4)],
         "goal": [round(float(goal[0]), 4), round(float(goal[1]), 4), round(float(heading), 4)],
     }

@@ -12,7 +12,6 @@ world:
 robots:
 - name: a00
   model: xavier
-  priority: auto
   start:
   - 4.0
   - 0.0
@@ -23,7 +22,6 @@ robots:
   - 3.1416
 - name: a01
   model: xavier
-  priority: auto
   start:
   - 3.6955
   - 1.5307
@@ -34,7 +32,6 @@ robots:
   - 3.5343
 - name: a02
   model: xavier
-  priority: auto
   start:
   - 2.8284
   - 2.8284
@@ -45,7 +42,6 @@ robots:
   - 3.927
 - name: a03
   model: xavier
-  priority: auto
   start:
   - 1.5307
   - 3.6955
@@ -56,7 +52,6 @@ robots:
   - 4.3197
 - name: a04
   model: xavier
-  priority: auto
   start:
   - -0.0
   - 4.0
@@ -67,7 +62,6 @@ robots:
   - 4.7124
 - name: a05
   model: xavier
-  priority: auto
   start:
   - -1.5307
   - 3.6955
@@ -78,7 +72,6 @@ robots:
   - 5.1051
 - name: a06
   model: xavier
-  priority: auto
   start:
   - -2.8284
   - 2.8284
@@ -89,7 +82,6 @@ robots:
   - 5.4978
 - name: a07
   model: xavier
-  priority: auto
   start:
   - -3.6955
   - 1.5307
@@ -100,7 +92,6 @@ robots:
   - 5.8905
 - name: a08
   model: xavier
-  priority: auto
   start:
   - -4.0
   - 0.0
@@ -111,7 +102,6 @@ robots:
   - 6.2832
 - name: a09
   model: xavier
-  priority: auto
   start:
   - -3.6955
   - -1.5307
@@ -122,7 +112,6 @@ robots:
   - 6.6759
 - name: a10
   model: xavier
-  priority: auto
   start:
   - -2.8284
   - -2.8284
@@ -133,7 +122,6 @@ robots:
   - 7.0686
 - name: a11
   model: xavier
-  priority: auto
   start:
   - -1.5307
   - -3.6955
@@ -144,7 +132,6 @@ robots:
   - 7.4613
 - name: a12
   model: xavier
-  priority: auto
   start:
   - 0.0
   - -4.0
@@ -155,7 +142,6 @@ robots:
   - 7.854
 - name: a13
   model: xavier
-  priority: auto
   start:
   - 1.5307
   - -3.6955
@@ -166,7 +152,6 @@ robots:
   - 8.2467
 - name: a14
   model: xavier
-  priority: auto
   start:
   - 2.8284
   - -2.8284
@@ -177,7 +162,6 @@ robots:
   - 8.6394
 - name: a15
   model: xavier
-  priority: auto
   start:
   - 3.6955
   - -1.5307

@@ -12,7 +12,6 @@ world:
 robots:
 - name: a00
   model: xavier
-  priority: auto
   start:
   - 7.1811
   - 0.0
@@ -23,7 +22,6 @@ robots:
   - 3.1416
 - name: a01
   model: xavier
-  priority: auto
   start:
   - 7.0431
   - 1.401
@@ -34,7 +32,6 @@ robots:
   - 3.3379
 - name: a02
   model: xavier
-  priority: auto
   start:
   - 6.6344
   - 2.7481
@@ -45,7 +42,6 @@ robots:
   - 3.5343
 - name: a03
   model: xavier
-  priority: auto
   start:
   - 5.9708
   - 3.9896
@@ -56,7 +52,6 @@ robots:
   - 3.7306
 - name: a04
   model: xavier
-  priority: auto
   start:
   - 5.0778
   - 5.0778
@@ -67,7 +62,6 @@ robots:
   - 3.927
 - name: a05
   model: xavier
-  priority: auto
   start:
   - 3.9896
   - 5.9708
@@ -78,7 +72,6 @@ robots:
   - 4.1233
 - name: a06
   model: xavier
-  priority: auto
   start:
   - 2.7481
   - 6.6344
@@ -89,7 +82,6 @@ robots:
   - 4.3197
 - name: a07
   model: xavier
-  priority: auto
   start:
   - 1.401
   - 7.0431
@@ -100,7 +92,6 @@ robots:
   - 4.516
 - name: a08
   model: xavier
-  priority: auto
   start:
   - 0.0
   - 7.1811
@@ -111,7 +102,6 @@ robots:
   - 4.7124
 - name: a09
   model: xavier
-  priority: auto
   start:
   - -1.401
   - 7.0431
@@ -122,7 +112,6 @@ robots:
   - 4.9087
 - name: a10
   model: xavier
-  priority: auto
   start:
   - -2.7481
   - 6.6344
@@ -133,7 +122,6 @@ robots:
   - 5.1051
 - name: a11
   model: xavier
-  priority: auto
   start:
   - -3.9896
   - 5.9708
@@ -144,7 +132,6 @@ robots:
   - 5.3014
 - name: a12
   model: xavier
-  priority: auto
   start:
   - -5.0778
   - 5.0778
@@ -155,7 +142,6 @@ robots:
   - 5.4978
 - name: a13
   model: xavier
-  priority: auto
   start:
   - -5.9708
   - 3.9896
@@ -166,7 +152,6 @@ robots:
   - 5.6941
 - name: a14
   model: xavier
-  priority: auto
   start:
   - -6.6344
   - 2.7481
@@ -177,7 +162,6 @@ robots:
   - 5.8905
 - name: a15
   model: xavier
-  priority: auto
   start:
   - -7.0431
   - 1.401
@@ -188,7 +172,6 @@ robots:
   - 6.0868
 - name: a16
   model: xavier
-  priority: auto
   start:
   - -7.1811
   - -0.0
@@ -199,7 +182,6 @@ robots:
   - 6.2832
 - name: a17
   model: xavier
-  priority: auto
   start:
   - -7.0431
   - -1.401
@@ -210,7 +192,6 @@ robots:
   - 6.4795
 - name: a18
   model: xavier
-  priority: auto
   start:
   - -6.6344
   - -2.7481
@@ -221,7 +202,6 @@ robots:
   - 6.6759
 - name: a19
   model: xavier
-  priority: auto
   start:
   - -5.9708
   - -3.9896
@@ -232,7 +212,6 @@ robots:
   - 6.8722
 - name: a20
   model: xavier
-  priority: auto
   start:
   - -5.0778
   - -5.0778
@@ -243,7 +222,6 @@ robots:
   - 7.0686
 - name: a21
   model: xavier
-  priority: auto
   start:
   - -3.9896
   - -5.9708
@@ -254,7 +232,6 @@ robots:
   - 7.2649
 - name: a22
   model: xavier
-  priority: auto
   start:
   - -2.7481
   - -6.6344
@@ -265,7 +242,6 @@ robots:
   - 7.4613
 - name: a23
   model: xavier
-  priority: auto
   start:
   - -1.401
   - -7.0431
@@ -276,7 +252,6 @@ robots:
   - 7.6576
 - name: a24
   model: xavier
-  priority: auto
   start:
   - 0.0
   - -7.1811
@@ -287,7 +262,6 @@ robots:
   - 7.854
 - name: a25
   model: xavier
-  priority: auto
   start:
   - 1.401
   - -7.0431
@@ -298,7 +272,6 @@ robots:
   - 8.0503
 - name: a26
   model: xavier
-  priority: auto
   start:
   - 2.7481
   - -6.6344
@@ -309,7 +282,6 @@ robots:
   - 8.2467
 - name: a27
   model: xavier
-  priority: auto
   start:
   - 3.9896
   - -5.9708
@@ -320,7 +292,6 @@ robots:
   - 8.443
 - name: a28
   model: xavier
-  priority: auto
   start:
   - 5.0778
   - -5.0778
@@ -331,7 +302,6 @@ robots:
   - 8.6394
 - name: a29
   model: xavier
-  priority: auto
   start:
   - 5.9708
   - -3.9896
@@ -342,7 +312,6 @@ robots:
   - 8.8357
 - name: a30
   model: xavier
-  priority: auto
   start:
   - 6.6344
   - -2.7481
@@ -353,7 +322,6 @@ robots:
   - 9.0321
 - name: a31
   model: xavier
-  priority: auto
   start:
   - 7.0431
   - -1.4009

@@ -12,7 +12,6 @@ world:
 robots:
 - name: a00
   model: xavier
-  priority: auto
   start:
   - 4.0
   - 0.0
@@ -23,7 +22,6 @@ robots:
   - 3.1416
 - name: a01
   model: xavier
-  priority: auto
   start:
   - 2.8284
   - 2.8284
@@ -34,7 +32,6 @@ robots:
   - 3.927
 - name: a02
   model: xavier
-  priority: auto
   start:
   - -0.0
   - 4.0
@@ -45,7 +42,6 @@ robots:
   - 4.7124
 - name: a03
   model: xavier
-  priority: auto
   start:
   - -2.8284
   - 2.8284
@@ -56,7 +52,6 @@ robots:
   - 5.4978
 - name: a04
   model: xavier
-  priority: auto
   start:
   - -4.0
   - -0.0
@@ -67,7 +62,6 @@ robots:
   - 6.2832
 - name: a05
   model: xavier
-  priority: auto
   start:
   - -2.8284
   - -2.8284
@@ -78,7 +72,6 @@ robots:
   - 7.0686
 - name: a06
   model: xavier
-  priority: auto
   start:
   - 0.0
   - -4.0
@@ -89,7 +82,6 @@ robots:
   - 7.854
 - name: a07
   model: xavier
-  priority: auto
   start:
   - 2.8284
   - -2.8284

@@ -12,7 +12,6 @@ world:
 robots:
 - name: a00
   model: xavier
-  priority: auto
   start:
   - 11.0483
   - 1.8398
@@ -23,7 +22,6 @@ robots:
   - 0.0
 - name: a01
   model: xavier
-  priority: auto
   start:
   - 14.3038
   - 2.5328
@@ -34,7 +32,6 @@ robots:
   - 3.1416
 - name: a02
   model: xavier
-  priority: auto
   start:
   - 12.0553
   - 2.5738
@@ -45,7 +42,6 @@ robots:
   - 0.0
 - name: a03
   model: xavier
-  priority: auto
   start:
   - 10.8977
   - 2.5418
@@ -56,7 +52,6 @@ robots:
   - 3.1416
 - name: a04
   model: xavier
-  priority: auto
   start:
   - 8.4731
   - 1.8707
@@ -67,7 +62,6 @@ robots:
   - 0.0
 - name: a05
   model: xavier
-  priority: auto
   start:
   - 12.9179
   - 1.1531
@@ -78,7 +72,6 @@ robots:
   - 3.1416
 - name: a06
   model: xavier
-  priority: auto
   start:
   - 8.7517
   - 0.8926
@@ -89,7 +82,6 @@ robots:
   - 0.0
 - name: a07
   model: xavier
-  priority: auto
   start:
   - 17.8355
   - 0.406
@@ -100,7 +92,6 @@ robots:
   - 3.1416
 - name: a08
   model: xavier
-  priority: auto
   start:
   - 19.2733
   - 0.818
@@ -111,7 +102,6 @@ robots:
   - 0.0
 - name: a09
   model: xavier
-  priority: auto
   start:
   - 7.6688
   - 1.433
@@ -122,7 +112,6 @@ robots:
   - 3.1416
 - name: a10
   model: xavier
-  priority: auto
   start:
   - 15.8345
   - 2.4365
@@ -133,7 +122,6 @@ robots:
   - 0.0
 - name: a11
   model: xavier
-  priority: auto
   start:
   - 10.5058
   - 1.3787
@@ -144,7 +132,6 @@ robots:
   - 3.1416
 - name: a12
   model: xavier
-  priority: auto
   start:
   - 11.3609
   - 1.1784
@@ -155,7 +142,6 @@ robots:
   - 0.0
 - name: a13
   model: xavier
-  priority: auto
   start:
   - 18.5119
   - 2.5082
@@ -166,7 +152,6 @@ robots:
   - 3.1416
 - name: a14
   model: xavier
-  priority: auto
   start:
   - 1.4207
   - 1.0122
@@ -177,7 +162,6 @@ robots:
   - 0.0
 - name: a15
   model: xavier
-  priority: auto
   start:
   - 1.7426
   - 1.9445

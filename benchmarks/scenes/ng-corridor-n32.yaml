@@ -12,7 +12,6 @@ world:
 robots:
 - name: a00
   model: xavier
-  priority: auto
   start:
   - 21.9525
   - 1.7785
@@ -23,7 +22,6 @@ robots:
   - 0.0
 - name: a01
   model: xavier
-  priority: auto
   start:
   - 28.6076
   - 2.5328
@@ -34,7 +32,6 @@ robots:
   - 3.1416
 - name: a02
   model: xavier
-  priority: auto
   start:
   - 24.1105
   - 2.5738
@@ -45,7 +42,6 @@ robots:
   - 0.0
 - name: a03
   model: xavier
-  priority: auto
   start:
   - 21.7953
   - 2.5418
@@ -56,7 +52,6 @@ robots:
   - 3.1416
 - name: a04
   model: xavier
-  priority: auto
   start:
   - 16.9887
   - 1.9238
@@ -67,7 +62,6 @@ robots:
   - 0.0
 - name: a05
   model: xavier
-  priority: auto
   start:
   - 25.8494
   - 1.1194
@@ -78,7 +72,6 @@ robots:
   - 3.1416
 - name: a06
   model: xavier
-  priority: auto
   start:
   - 17.5035
   - 0.8926
@@ -89,7 +82,6 @@ robots:
   - 0.0
 - name: a07
   model: xavier
-  priority: auto
   start:
   - 35.6709
   - 0.406
@@ -100,7 +92,6 @@ robots:
   - 3.1416
 - name: a08
   model: xavier
-  priority: auto
   start:
   - 38.5465
   - 0.818
@@ -111,7 +102,6 @@ robots:
   - 0.0
 - name: a09
   model: xavier
-  priority: auto
   start:
   - 15.3377
   - 1.433
@@ -122,7 +112,6 @@ robots:
   - 3.1416
 - name: a10
   model: xavier
-  priority: auto
   start:
   - 31.4968
   - 2.5384
@@ -133,7 +122,6 @@ robots:
   - 0.0
 - name: a11
   model: xavier
-  priority: auto
   start:
   - 21.1558
   - 1.4399
@@ -144,7 +132,6 @@ robots:
   - 3.1416
 - name: a12
   model: xavier
-  priority: auto
   start:
   - 22.7218
   - 1.1784
@@ -155,7 +142,6 @@ robots:
   - 0.0
 - name: a13
   model: xavier
-  priority: auto
   start:
   - 37.0239
   - 2.5082
@@ -166,7 +152,6 @@ robots:
   - 3.1416
 - name: a14
   model: xavier
-  priority: auto
   start:
   - 2.8414
   - 1.0122
@@ -177,7 +162,6 @@ robots:
   - 0.0
 - name: a15
   model: xavier
-  priority: auto
   start:
   - 3.4852
   - 1.9445
@@ -188,7 +172,6 @@ robots:
   - 3.1416
 - name: a16
   model: xavier
-  priority: auto
   start:
   - 0.8087
   - 1.1047
@@ -199,7 +182,6 @@ robots:
   - 0.0
 - name: a17
   model: xavier
-  priority: auto
   start:
   - 33.3048
   - 2.594
@@ -210,7 +192,6 @@ robots:
   - 3.1416
 - name: a18
   model: xavier
-  priority: auto
   start:
   - 31.1263
   - 0.4211
@@ -221,7 +202,6 @@ robots:
   - 0.0
 - name: a19
   model: xavier
-  priority: auto
   start:
   - 34.8005
   - 2.594
@@ -232,7 +212,6 @@ robots:
   - 3.1416
 - name: a20
   model: xavier
-  priority: auto
   start:
   - 39.1447
   - 1.4208
@@ -243,7 +222,6 @@ robots:
   - 0.0
 - name: a21
   model: xavier
-  priority: auto
   start:
   - 32.1901
   - 2.3761
@@ -254,7 +232,6 @@ robots:
   - 3.1416
 - name: a22
   model: xavier
-  priority: auto
   start:
   - 18.4592
   - 1.5614
@@ -265,7 +242,6 @@ robots:
   - 0.0
 - name: a23
   model: xavier
-  priority: auto
   start:
   - 31.3408
   - 1.8425
@@ -276,7 +252,6 @@ robots:
   - 3.1416
 - name: a24
   model: xavier
-  priority: auto
   start:
   - 4.731
   - 2.1619
@@ -287,7 +262,6 @@ robots:
   - 0.0
 - name: a25
   model: xavier
-  priority: auto
   start:
   - 25.5832
   - 1.7798
@@ -298,7 +272,6 @@ robots:
   - 3.1416
 - name: a26
   model: xavier
-  priority: auto
   start:
   - 5.7341
   - 1.6121
@@ -309,7 +282,6 @@ robots:
   - 0.0
 - name: a27
   model: xavier
-  priority: auto
   start:
   - 37.7868
   - 2.2758
@@ -320,7 +292,6 @@ robots:
   - 3.1416
 - name: a28
   model: xavier
-  priority: auto
   start:
   - 20.8739
   - 0.406
@@ -331,7 +302,6 @@ robots:
   - 0.0
 - name: a29
   model: xavier
-  priority: auto
   start:
   - 16.544
   - 1.3677
@@ -342,7 +312,6 @@ robots:
   - 3.1416
 - name: a30
   model: xavier
-  priority: auto
   start:
   - 10.5822
   - 0.559
@@ -353,7 +322,6 @@ robots:
   - 0.0
 - name: a31
   model: xavier
-  priority: auto
   start:
   - 30.7982
   - 2.3296

@@ -12,7 +12,6 @@ world:
 robots:
 - name: a00
   model: xavier
-  priority: auto
   start:
   - 5.536
   - 0.9179
@@ -23,7 +22,6 @@ robots:
   - 0.0
 - name: a01
   model: xavier
-  priority: auto
   start:
   - 7.1519
   - 1.594
@@ -34,7 +32,6 @@ robots:
   - 3.1416
 - name: a02
   model: xavier
-  priority: auto
   start:
   - 6.094
   - 1.594
@@ -45,7 +42,6 @@ robots:
   - 0.0
 - name: a03
   model: xavier
-  priority: auto
   start:
   - 5.3346
   - 1.5961
@@ -56,7 +52,6 @@ robots:
   - 3.1416
 - name: a04
   model: xavier
-  priority: auto
   start:
   - 4.2318
   - 1.2692
@@ -67,7 +62,6 @@ robots:
   - 0.0
 - name: a05
   model: xavier
-  priority: auto
   start:
   - 6.4589
   - 0.7688
@@ -78,7 +72,6 @@ robots:
   - 3.1416
 - name: a06
   model: xavier
-  priority: auto
   start:
   - 4.3806
   - 0.573
@@ -89,7 +82,6 @@ robots:
   - 0.0
 - name: a07
   model: xavier
-  priority: auto
   start:
   - 8.9177
   - 0.406

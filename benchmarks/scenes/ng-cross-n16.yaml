@@ -12,7 +12,6 @@ world:
 robots:
 - name: a00
   model: xavier
-  priority: auto
   start:
   - 0.692
   - 1.0828
@@ -23,7 +22,6 @@ robots:
   - -0.4691
 - name: a01
   model: xavier
-  priority: auto
   start:
   - 1.6087
   - 2.1566
@@ -34,7 +32,6 @@ robots:
   - -2.6892
 - name: a02
   model: xavier
-  priority: auto
   start:
   - 0.226
   - 2.4669
@@ -45,7 +42,6 @@ robots:
   - 2.1295
 - name: a03
   model: xavier
-  priority: auto
   start:
   - -1.1722
   - 2.3329
@@ -56,7 +52,6 @@ robots:
   - -1.3475
 - name: a04
   model: xavier
-  priority: auto
   start:
   - -0.8085
   - 0.9686
@@ -67,7 +62,6 @@ robots:
   - -0.2603
 - name: a05
   model: xavier
-  priority: auto
   start:
   - 1.5355
   - -0.7178
@@ -78,7 +72,6 @@ robots:
   - 2.9786
 - name: a06
   model: xavier
-  priority: auto
   start:
   - -1.0048
   - -1.7517
@@ -89,7 +82,6 @@ robots:
   - 1.3548
 - name: a07
   model: xavier
-  priority: auto
   start:
   - 1.7689
   - -2.2832
@@ -100,7 +92,6 @@ robots:
   - -2.8426
 - name: a08
   model: xavier
-  priority: auto
   start:
   - 2.9384
   - -0.8663
@@ -111,7 +102,6 @@ robots:
   - 1.697
 - name: a09
   model: xavier
-  priority: auto
   start:
   - -1.3101
   - -0.3438
@@ -122,7 +112,6 @@ robots:
   - 2.9189
 - name: a10
   model: xavier
-  priority: auto
   start:
   - 2.0624
   - 0.7127
@@ -133,7 +122,6 @@ robots:
   - 2.3434
 - name: a11
   model: xavier
-  priority: auto
   start:
   - 0.0772
   - -0.1669
@@ -144,7 +132,6 @@ robots:
   - -1.5998
 - name: a12
   model: xavier
-  priority: auto
   start:
   - 0.3904
   - -1.5409
@@ -155,7 +142,6 @@ robots:
   - 0.5636
 - name: a13
   model: xavier
-  priority: auto
   start:
   - 2.9701
   - 1.8371
@@ -166,7 +152,6 @@ robots:
   - -2.8348
 - name: a14
   model: xavier
-  priority: auto
   start:
   - -2.4371
   - -1.189
@@ -177,7 +162,6 @@ robots:
   - 1.0255
 - name: a15
   model: xavier
-  priority: auto
   start:
   - -2.2742
   - 0.8477

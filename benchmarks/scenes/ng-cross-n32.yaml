@@ -12,7 +12,6 @@ world:
 robots:
 - name: a00
   model: xavier
-  priority: auto
   start:
   - 0.2966
   - 1.2623
@@ -23,7 +22,6 @@ robots:
   - -0.3285
 - name: a01
   model: xavier
-  priority: auto
   start:
   - 0.3365
   - 3.8963
@@ -34,7 +32,6 @@ robots:
   - -2.4096
 - name: a02
   model: xavier
-  priority: auto
   start:
   - 0.7545
   - 2.5464
@@ -45,7 +42,6 @@ robots:
   - 2.0496
 - name: a03
   model: xavier
-  priority: auto
   start:
   - -0.6078
   - 2.7574
@@ -56,7 +52,6 @@ robots:
   - -1.4811
 - name: a04
   model: xavier
-  priority: auto
   start:
   - -1.3851
   - 1.6318
@@ -67,7 +62,6 @@ robots:
   - -0.2942
 - name: a05
   model: xavier
-  priority: auto
   start:
   - 1.9233
   - -1.1501
@@ -78,7 +72,6 @@ robots:
   - 2.9498
 - name: a06
   model: xavier
-  priority: auto
   start:
   - -0.6815
   - -2.2177
@@ -89,7 +82,6 @@ robots:
   - 1.4616
 - name: a07
   model: xavier
-  priority: auto
   start:
   - 2.9545
   - -3.2549
@@ -100,7 +92,6 @@ robots:
   - -2.8945
 - name: a08
   model: xavier
-  priority: auto
   start:
   - 3.2448
   - -1.6023
@@ -111,7 +102,6 @@ robots:
   - 1.1304
 - name: a09
   model: xavier
-  priority: auto
   start:
   - -1.9371
   - -0.8358
@@ -122,7 +112,6 @@ robots:
   - 2.7566
 - name: a10
   model: xavier
-  priority: auto
   start:
   - 2.0523
   - 2.9934
@@ -133,7 +122,6 @@ robots:
   - 2.6856
 - name: a11
   model: xavier
-  priority: auto
   start:
   - 0.4416
   - -0.2399
@@ -144,7 +132,6 @@ robots:
   - -1.6877
 - name: a12
   model: xavier
-  priority: auto
   start:
   - 0.6041
   - -1.6589
@@ -155,7 +142,6 @@ robots:
   - 0.4544
 - name: a13
   model: xavier
-  priority: auto
   start:
   - 4.2402
   - 2.4494
@@ -166,7 +152,6 @@ robots:
   - -2.8527
 - name: a14
   model: xavier
-  priority: auto
   start:
   - -3.0275
   - -1.6811
@@ -177,7 +162,6 @@ robots:
   - 1.0812
 - name: a15
   model: xavier
-  priority: auto
   start:
   - -3.6872
   - 1.2363
@@ -188,7 +172,6 @@ robots:
   - -0.9573
 - name: a16
   model: xavier
-  priority: auto
   start:
   - -3.8856
   - -0.5713
@@ -199,7 +182,6 @@ robots:
   - 0.0723
 - name: a17
   model: xavier
-  priority: auto
   start:
   - 2.1035
   - 4.384
@@ -210,7 +192,6 @@ robots:
   - -2.5187
 - name: a18
   model: xavier
-  priority: auto
   start:
   - 1.7274
   - -2.557
@@ -221,7 +202,6 @@ robots:
   - 1.8284
 - name: a19
   model: xavier
-  priority: auto
   start:
   - 3.3258
   - 3.529
@@ -232,7 +212,6 @@ robots:
   - -1.9868
 - name: a20
   model: xavier
-  priority: auto
   start:
   - 4.0313
   - -0.4054
@@ -243,7 +222,6 @@ robots:
   - 1.6478
 - name: a21
   model: xavier
-  priority: auto
   start:
   - 3.0003
   - 1.934
@@ -254,7 +232,6 @@ robots:
   - -2.872
 - name: a22
   model: xavier
-  priority: auto
   start:
   - -0.8275
   - 0.4113
@@ -265,7 +242,6 @@ robots:
   - 1.3442
 - name: a23
   model: xavier
-  priority: auto
   start:
   - 2.7613
   - -0.0099
@@ -276,7 +252,6 @@ robots:
   - -2.1762
 - name: a24
   model: xavier
-  priority: auto
   start:
   - -2.6419
   - 2.1759
@@ -287,7 +262,6 @@ robots:
   - -0.3166
 - name: a25
   model: xavier
-  priority: auto
   start:
   - 1.4692
   - 0.316
@@ -298,7 +272,6 @@ robots:
   - -3.0839
 - name: a26
   model: xavier
-  priority: auto
   start:
   - -2.6413
   - 0.3461
@@ -309,7 +282,6 @@ robots:
   - 0.9449
 - name: a27
   model: xavier
-  priority: auto
   start:
   - 3.9969
   - 1.0125
@@ -320,7 +292,6 @@ robots:
   - -2.2439
 - name: a28
   model: xavier
-  priority: auto
   start:
   - 0.3787
   - -3.0657
@@ -331,7 +302,6 @@ robots:
   - 0.7025
 - name: a29
   model: xavier
-  priority: auto
   start:
   - -0.6715
   - -0.94
@@ -342,7 +312,6 @@ robots:
   - 2.8663
 - name: a30
   model: xavier
-  priority: auto
   start:
   - -1.9971
   - -2.6152
@@ -353,7 +322,6 @@ robots:
   - 1.2776
 - name: a31
   model: xavier
-  priority: auto
   start:
   - 1.6549
   - 1.6305

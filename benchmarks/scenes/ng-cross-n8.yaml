@@ -12,7 +12,6 @@ world:
 robots:
 - name: a00
   model: xavier
-  priority: auto
   start:
   - 0.0294
   - 0.1314
@@ -23,7 +22,6 @@ robots:
   - -0.0666
 - name: a01
   model: xavier
-  priority: auto
   start:
   - 1.922
   - 1.2651
@@ -34,7 +32,6 @@ robots:
   - -2.8296
 - name: a02
   model: xavier
-  priority: auto
   start:
   - 0.6037
   - 1.7685
@@ -45,7 +42,6 @@ robots:
   - 2.7754
 - name: a03
   model: xavier
-  priority: auto
   start:
   - -0.793
   - 1.5613
@@ -56,7 +52,6 @@ robots:
   - -1.3517
 - name: a04
   model: xavier
-  priority: auto
   start:
   - -1.3748
   - 0.2641
@@ -67,7 +62,6 @@ robots:
   - -0.0781
 - name: a05
   model: xavier
-  priority: auto
   start:
   - 1.32
   - -0.4413
@@ -78,7 +72,6 @@ robots:
   - 3.0094
 - name: a06
   model: xavier
-  priority: auto
   start:
   - -0.5992
   - -1.1828
@@ -89,7 +82,6 @@ robots:
   - 1.3847
 - name: a07
   model: xavier
-  priority: auto
   start:
   - 1.3235
   - -1.8527
