@@ -16,8 +16,8 @@ goals: with every robot home no pair may be in range, or the configuration the r
 no equilibrium of Eq. 3. Robots of one priority level see each other, and two of them with goals
 closer than ``d_r`` pushed each other off their goals in turn -- one settles, the other arrives
 and pushes it off, and so on -- until the time limit: navground's corridors and 32-agent cross
-with every priority equal (robots hovering 0.2 m from goals 0.1 m apart). A robot parked at its
-goal and one in its range were covered before; this covers two that arrive.
+with every priority equal (robots hovering 0.2 m from goals 0.1 m apart). The parked range
+covers a robot that has settled; this cap covers two that are still arriving.
 
 Moving robots are repelled from where they are (``repulsion: current``, the paper's choice), or
 from where they will be (``predicted``): each of my way poses from the point of the other's chord
