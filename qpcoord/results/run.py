@@ -27,14 +27,14 @@ RUN_COLUMNS = (
     "scenario", "update", "success", "collisions", "min_clearance_m", "makespan_s",
     "path_ratio_mean", "path_ratio_max", "jerk_mean", "ee_line_dev_max_m", "ee_line_failures",
     "cycle_ms_median", "cycle_ms_p95", "solver_failures", "relaxed_plans", "safety_active_frac",
-    "safety_infeasible", "safety_brakes", "deadlocks_resolved", "priority_swaps", "shortcuts",
-    "planner_obstacles_dropped", "wall_s", "error",
+    "safety_infeasible", "safety_brakes", "margin_recoveries", "deadlocks_resolved",
+    "priority_swaps", "shortcuts", "planner_obstacles_dropped", "wall_s", "error",
 )  # fmt: skip
 ROBOT_COLUMNS = (
     "scenario", "update", "robot", "model", "priority", "reached", "time_to_goal_s",
     "path_length_m", "path_ratio", "min_clearance_m", "jerk", "ee_line_dev_max_m",
     "tracking_err_max_m", "ee_plan_dev_max_m", "safety_active_frac", "safety_infeasible",
-    "safety_brakes", "deadlocks_resolved",
+    "safety_brakes", "margin_recoveries", "deadlocks_resolved",
 )  # fmt: skip
 
 
@@ -59,6 +59,8 @@ class RunResult:
             layer changed, and those it found infeasible (``None`` with ``safety: off``).
         safety_brakes: per robot, sampling times the shield made it brake (``None`` with
             ``safety: off``).
+        margin_recoveries: per robot, sampling times the shield steered it out from inside a
+            margin (``None`` with ``safety: off``).
         safety_ms: (T-1,) the safety layer's compute time per sampling time (empty if off).
         ee_line_failures: way-pose updates whose end-effector line could not be held within
             the limits (the way pose kept where it was, on the line).
@@ -83,6 +85,7 @@ class RunResult:
     safety_active: Array | None = None
     safety_infeasible: Array | None = None
     safety_brakes: Array | None = None
+    margin_recoveries: Array | None = None
     safety_ms: Array = field(default_factory=lambda: np.zeros(0))
     deadlocks_resolved: Array | None = None
     planner_obstacles_dropped: int = 0
@@ -131,6 +134,9 @@ class RunResult:
             if self.safety_infeasible is None
             else int(self.safety_infeasible.sum()),
             "safety_brakes": "" if self.safety_brakes is None else int(self.safety_brakes.sum()),
+            "margin_recoveries": ""
+            if self.margin_recoveries is None
+            else int(self.margin_recoveries.sum()),
             "deadlocks_resolved": ""
             if self.deadlocks_resolved is None
             else int(self.deadlocks_resolved.sum()),
@@ -150,11 +156,12 @@ class RunResult:
             infeasible = "" if self.safety_infeasible is None else int(self.safety_infeasible[k])
             brakes = "" if self.safety_brakes is None else int(self.safety_brakes[k])
             resolved = "" if self.deadlocks_resolved is None else int(self.deadlocks_resolved[k])
+            recoveries = "" if self.margin_recoveries is None else int(self.margin_recoveries[k])
             rows.append(
                 {"scenario": self.scenario.name, "update": self.update, "model": spec.model,
                  "priority": spec.rank, **row, "safety_active_frac": float(active[k]),
                  "safety_infeasible": infeasible, "safety_brakes": brakes,
-                 "deadlocks_resolved": resolved}
+                 "margin_recoveries": recoveries, "deadlocks_resolved": resolved}
             )  # fmt: skip
         return rows
 

@@ -7,11 +7,11 @@ The metrics are computed afterwards from the executed trajectories only
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from qpcoord.agents.protocol import Agent
+from qpcoord.agents.protocol import Agent, Sample
 from qpcoord.geometry import Array
 from qpcoord.results.metrics import Geometry, evaluate
 from qpcoord.results.run import RunResult
@@ -45,8 +45,15 @@ class Recorder:
     snaps: list[Array] = field(default_factory=list)
     cycle_ms: list[float] = field(default_factory=list)
 
-    def record(self, t_s: float) -> None:
+    def record(self, t_s: float, truth: Sequence[Sample] | None = None) -> None:
+        """Every robot's sample at ``t_s``; ``truth``: the true poses and joints where a
+        simulator knows them (the plans stay the agents')."""
         samples = [a.sample() for a in self.agents]
+        if truth is not None:
+            samples = [
+                replace(s, pose=true.pose, joints=s.joints if true.joints is None else true.joints)
+                for s, true in zip(samples, truth, strict=True)
+            ]
         self.times.append(t_s)
         self.poses.append(np.stack([s.pose for s in samples]))
         for a, s in zip(self.agents, samples, strict=True):
@@ -135,6 +142,7 @@ class Recorder:
             safety_active=None if safety is None else safety.stats.active.copy(),
             safety_infeasible=None if safety is None else safety.stats.infeasible.copy(),
             safety_brakes=None if safety is None else safety.stats.braking.copy(),
+            margin_recoveries=None if safety is None else safety.stats.recoveries.copy(),
             safety_ms=np.zeros(0) if safety is None else np.asarray(safety.stats.filter_ms),
             deadlocks_resolved=deadlocks_resolved,
             planner_obstacles_dropped=counts.planner_obstacles_dropped,

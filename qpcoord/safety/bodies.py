@@ -64,6 +64,7 @@ from qpcoord.geometry import Array
 from qpcoord.motion.base import BaseState, arc_step
 from qpcoord.motion.command import Command
 from qpcoord.robots.model import Drive, RobotModel
+from qpcoord.safety.uncertainty import EXACT, Estimate, tube_radius_m
 
 if TYPE_CHECKING:
     from qpcoord.safety.arm import ArmBody
@@ -216,6 +217,8 @@ class SafetyBody:
         stopping: the drive's backup policy.
         height_m: the height of the robot's cylinder (what another robot's arm keeps clear of).
         arm: a manipulator's arm, which the shield keeps clear too (:mod:`qpcoord.safety.arm`).
+        estimate: how well its state is known and its setpoints executed
+            (:mod:`qpcoord.safety.uncertainty`); exact by default.
     """
 
     point_m: Array
@@ -234,6 +237,18 @@ class SafetyBody:
     stopping: Stopping
     height_m: float = np.inf
     arm: ArmBody | None = None
+    estimate: Estimate = EXACT
+
+    @property
+    def unicycle(self) -> bool:
+        """Whether heading errors turn its motion (it executes speeds along its heading)."""
+        return isinstance(self.stopping, UnicycleStopping)
+
+    def keep_out_m(self, dt_s: float) -> float:
+        """What the errors can add to its footprint over the step and a stop after it (the
+        barrier rows' share of the shield's tube; 0 for an exact estimate)."""
+        reach = self.stop_reach_m(dt_s) + self.speed_max_mps * dt_s
+        return tube_radius_m(self.estimate, reach, 0.0, self.unicycle)
 
     def braking(self, dt_s: float) -> Array:
         """``u`` of the first step of the drive's backup policy (braking at its limit)."""

@@ -59,7 +59,7 @@ from qpcoord.safety.barriers import (
     wall_rows,
 )
 from qpcoord.safety.bodies import SafetyBody
-from qpcoord.safety.shield import shield
+from qpcoord.safety.shield import Certificates, shield
 from qpcoord.world.static import StaticWorld
 
 #: A row counts as met within this (m/s).
@@ -133,11 +133,12 @@ class Rows:
 @dataclass
 class SafetyStats:
     """Per robot: sampling times whose command the layer changed, those whose QP was
-    infeasible, and those the shield made it brake."""
+    infeasible, those the shield made it brake, and those it steered it out of a margin."""
 
     active: Array
     infeasible: Array
     braking: Array
+    recoveries: Array
     steps: int = 0
     filter_ms: list[float] = field(default_factory=list)
     qp_ms: list[float] = field(default_factory=list)
@@ -149,7 +150,7 @@ def barrier_rows(bodies: Sequence[SafetyBody], world: StaticWorld, dt_s: float,
                  settings: SafetySettings) -> Rows:  # fmt: skip
     """Every row that could bind this step, pairs first, then obstacles and walls."""
     P = np.array([b.point_m for b in bodies])
-    rho = np.array([b.radius_m for b in bodies]) + settings.margin_m
+    rho = np.array([b.radius_m + b.keep_out_m(dt_s) for b in bodies]) + settings.margin_m
     brake = settings.brake_share * np.array([b.brake_mps2 for b in bodies])
     vmax = np.array([b.speed_max_mps for b in bodies])
     drift = np.array([b.drift_m for b in bodies])
@@ -241,8 +242,10 @@ class SafetyFilter:
         self.settings = settings or SafetySettings()
         self.reuse_solver = reuse_solver
         self.stats = SafetyStats(
-            np.zeros(robots, int), np.zeros(robots, int), np.zeros(robots, int)
-        )
+            np.zeros(robots, int), np.zeros(robots, int), np.zeros(robots, int),
+            np.zeros(robots, int),
+        )  # fmt: skip
+        self._certificates: Certificates | None = None
         self._solver: osqp.OSQP | None = None
         self._key: tuple[Any, ...] | None = None
 
@@ -262,10 +265,13 @@ class SafetyFilter:
         self.stats.steps += 1
         out, changed = self._barriers(bodies, commands, dt_s)
         if self.settings.shield:
-            shielded = shield(bodies, out, self.world, dt_s, self.settings.shield_margin_m)
+            shielded = shield(bodies, out, self.world, dt_s, self.settings.shield_margin_m,
+                              self._certificates)  # fmt: skip
             out = shielded.commands
+            self._certificates = shielded.certificates
             self.stats.braking += shielded.braking
-            changed |= shielded.braking
+            self.stats.recoveries += shielded.recovering
+            changed |= shielded.braking | shielded.recovering
         self.stats.active += changed
         return out
 

@@ -26,6 +26,20 @@ other pair is checked now. By induction from the start (robots at rest, their tr
 points), every executed step is part of a certified trajectory: no contact, in continuous time,
 with any command the layer upstream produces -- nominal, QP solution or fallback.
 
+**Errors within declared bounds** (``method.uncertainty``, :mod:`qpcoord.safety.uncertainty`).
+Every footprint is grown by its *tube*: how far the true motion can stray from the trajectory
+predicted from the estimate. A braking robot's backup is the sequence of braking setpoints
+certified at the previous sample (its velocity state is its last setpoint, so braking from it
+continues that sequence): its true motion stays in the tube certified then, so the shield
+checks it with that tube (:class:`Certificates`), not one recentred on the new estimate. The
+induction above then holds for the true footprints: no contact for any errors within the bounds.
+
+**Recovery.** A robot whose estimate is inside a margin -- clearer than half the shield's margin
+less its position uncertainty from no obstacle or robot, which the bounds rule out -- was pushed
+there by something beyond them (or started too close). It is steered out along the clearance's
+gradient as fast as its drive allows, never braked deeper; the robots it conflicts with yield.
+Counted per robot in ``recovering``.
+
 **Arms.** A manipulator's trajectory includes its arm's control points (its backup policy holds
 the joints while the base brakes); they are checked against the other robots' cylinders and the
 static world in 3-D, in continuous time, by :mod:`qpcoord.safety.arm`, and a conflict there is
@@ -35,7 +49,7 @@ settled like a conflict of bases.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -49,17 +63,30 @@ from qpcoord.safety.arm import (
     clearance_from_robot,
     clearance_from_world,
 )
+from qpcoord.safety.barriers import disc_normals, polygon_normals, wall_rows
 from qpcoord.safety.bodies import HolonomicStopping, SafetyBody, braking_paths
+from qpcoord.safety.uncertainty import arm_tube_m, path_length_m, tube_radius_m
 from qpcoord.world.clearance import Geometry, listed_pair_clearance, obstacle_clearance
 from qpcoord.world.static import StaticWorld
 
 
 @dataclass(frozen=True)
+class Certificates:
+    """What the shield certified for every robot at the previous sample: its base centre from
+    the present sample on (K, 2), and the radius of its footprint grown by its tube."""
+
+    tails: dict[int, tuple[Array, float]]
+
+
+@dataclass(frozen=True)
 class ShieldOutcome:
-    """The certified commands, and which robots brake (their command replaced)."""
+    """The certified commands, which robots brake (their command replaced), which recover
+    from inside a margin, and the certificates of this sample."""
 
     commands: list[Command]
     braking: NDArray[np.bool_]
+    recovering: NDArray[np.bool_]
+    certificates: Certificates | None = None
 
 
 def trajectory(body: SafetyBody, command: Command, dt_s: float) -> Array:
@@ -142,23 +169,119 @@ def arm_partners(arms: Sequence[int], i: Index, j: Index) -> tuple[Index, Index]
     return np.array(ai, int), np.array(aj, int)
 
 
+def trajectory_turn_rad(body: SafetyBody, command: Command, dt_s: float) -> float:
+    """How far the heading turns along :func:`trajectory`: the step, then braking."""
+    stop = body.stopping.poses(command.state, dt_s)
+    headings = np.concatenate([[command.state.theta_rad], stop[:, 2]])
+    return abs(command.state.omega_radps) * dt_s + float(np.abs(np.diff(headings)).sum())
+
+
+def tube_of(body: SafetyBody, command: Command, path: Array, dt_s: float) -> float:
+    """The tube radius of ``body`` along ``path``, its trajectory under ``command``."""
+    if body.estimate.exact:
+        return 0.0
+    turn = trajectory_turn_rad(body, command, dt_s) if body.unicycle else 0.0
+    return tube_radius_m(body.estimate, path_length_m(path), turn, body.unicycle)
+
+
+def static_normals(points: Array, world: StaticWorld) -> tuple[Array, Array]:
+    """Gaps (N, K) of points from every static disc, polygon and wall, and the unit normals
+    (N, K, 2) along which each gap grows."""
+    gaps, normals = [], []
+    if world.circle_radii_m.size:
+        dist, n = disc_normals(points, world.circle_centres)
+        gaps.append(dist - world.circle_radii_m[None])
+        normals.append(n)
+    for vertices in world.polygons:
+        d, n = polygon_normals(points, vertices)
+        gaps.append(d[:, None])
+        normals.append(n[:, None])
+    wall_gaps, wall_n = wall_rows(points, world.bounds)
+    gaps.append(wall_gaps)
+    normals.append(np.broadcast_to(wall_n[None], (points.shape[0], 4, 2)))
+    return np.concatenate(gaps, axis=1), np.concatenate(normals, axis=1)
+
+
+def inside_margins(bodies: Sequence[SafetyBody], world: StaticWorld, margin_m: float
+                   ) -> tuple[NDArray[np.bool_], Array]:  # fmt: skip
+    """Which robots' estimates are inside a margin (module docstring, "Recovery"), and for each
+    the direction (R, 2) that leads out: the sum of the normals it is inside, by depth."""
+    P = np.array([b.state.position for b in bodies])
+    r = np.array([b.footprint_m for b in bodies])
+    e = np.array([b.estimate.position_m for b in bodies])
+    limit = 0.5 * margin_m
+    gaps, normals = static_normals(P, world)
+    depth = np.maximum(limit - e[:, None] - (gaps - r[:, None]), 0.0)
+    out = np.einsum("rk,rkd->rd", depth, normals)
+    inside = depth.max(axis=1) > 0.0
+    if len(bodies) > 1:
+        pairs = cKDTree(P).query_pairs(2.0 * float(r.max()) + margin_m, output_type="ndarray")
+        for a, b in pairs.reshape(-1, 2):
+            rel = P[a] - P[b]
+            d = float(np.linalg.norm(rel))
+            depth_ab = limit - e[a] - e[b] - (d - r[a] - r[b])
+            if depth_ab > 0.0:
+                n = rel / d if d > 1e-12 else np.array([1.0, 0.0])
+                out[a] += depth_ab * n
+                out[b] -= depth_ab * n
+                inside[a] = inside[b] = True
+    return inside, out
+
+
+def recovery_command(body: SafetyBody, direction: Array, dt_s: float) -> Command:
+    """The command that moves ``body``'s point along ``direction`` as fast as its drive allows
+    this step: from its present velocity toward full speed along it, as far as its bounds let."""
+    norm = float(np.linalg.norm(direction))
+    if norm <= 0.0:
+        return body.brake(dt_s)
+    u0 = np.asarray(body.velocity_mps, float)
+    target = direction / norm * body.speed_max_mps
+    G, h = body.bounds
+    step = target - u0
+    slack = h - G @ u0
+    rate = G @ step
+    with np.errstate(divide="ignore", invalid="ignore"):
+        limits = np.where(rate > 0.0, np.maximum(slack, 0.0) / rate, np.inf)
+    u = u0 + float(min(1.0, limits.min(initial=np.inf))) * step
+    command = body.realise(u)
+    return command if body.arm is None else body.arm.hold(command)
+
+
 def shield(bodies: Sequence[SafetyBody], commands: Sequence[Command], world: StaticWorld,
-           dt_s: float, margin_m: float) -> ShieldOutcome:  # fmt: skip
+           dt_s: float, margin_m: float, certified: Certificates | None = None
+           ) -> ShieldOutcome:  # fmt: skip
     """The commands with every conflicting robot braking instead (module docstring); a
-    manipulator's arm is checked along with its base (:mod:`qpcoord.safety.arm`)."""
+    manipulator's arm is checked along with its base (:mod:`qpcoord.safety.arm`).
+
+    ``certified``: the previous sample's certificates, with which robots with uncertain
+    estimates brake (they are returned for the next sample when any estimate is uncertain).
+    """
     n = len(bodies)
     out = list(commands)
     if n == 0:
-        return ShieldOutcome(out, np.zeros(0, bool))
+        return ShieldOutcome(out, np.zeros(0, bool), np.zeros(0, bool))
+    robust = any(not b.estimate.exact for b in bodies)
+    tails = certified.tails if (robust and certified is not None) else {}
+    recovering, directions = inside_margins(bodies, world, margin_m)
+    for k in map(int, np.flatnonzero(recovering)):
+        out[k] = recovery_command(bodies[k], directions[k], dt_s)
     footprints = np.array([b.footprint_m for b in bodies])
     extents = np.array([max(b.footprint_m, b.arm.reach_m) if b.arm else b.footprint_m
                         for b in bodies])  # fmt: skip
-    geometry = Geometry.of(world, footprints)
-    positions = trajectories(bodies, commands, dt_s)
+    positions = trajectories(bodies, out, dt_s)
+    tubes = np.array([tube_of(b, out[k], positions[:, k], dt_s) for k, b in enumerate(bodies)])
+    radii = footprints + tubes
+    reach = extents + tubes
+    for k, (tail, radius) in tails.items():
+        if k < n:
+            extent = float(np.linalg.norm(tail - positions[0, k], axis=1).max())
+            reach[k] = max(reach[k], extent + radius)
+    geometry = Geometry.of(world, radii)
     i, j = candidate_pairs(positions, np.array([b.stop_reach_m(dt_s) for b in bodies]),
-                           extents, margin_m)  # fmt: skip
+                           reach, margin_m)  # fmt: skip
     arms = [k for k, b in enumerate(bodies) if b.arm is not None]
     arm_paths: dict[int, ArmTrajectory] = {k: arm_trajectory(bodies[k], out[k], dt_s) for k in arms}
+    arm_grow = {k: _arm_tube(bodies[k], out[k], tubes[k], dt_s) for k in arms}
     ai, aj = arm_partners(arms, i, j)
     world_3d = world.field_3d() if arms else None
     braking: NDArray[np.bool_] = np.zeros(n, bool)
@@ -166,35 +289,63 @@ def shield(bodies: Sequence[SafetyBody], commands: Sequence[Command], world: Sta
     for _ in range(n + 1):
         pairs, static = clearances(positions, geometry, i, j)
         arm_pairs = np.array([
-            clearance_from_robot(arm_paths[a], _radii(bodies[a]), positions[:, b], footprints[b],
-                                 bodies[b].height_m)
+            clearance_from_robot(arm_paths[a], _radii(bodies[a]) + arm_grow[a], positions[:, b],
+                                 radii[b], bodies[b].height_m)
             for a, b in zip(ai, aj, strict=True)
         ])  # fmt: skip
         for a in arms:
             assert world_3d is not None
             static[a] = min(
-                static[a], clearance_from_world(arm_paths[a], _radii(bodies[a]), world_3d)
+                static[a],
+                clearance_from_world(arm_paths[a], _radii(bodies[a]) + arm_grow[a], world_3d),
             )
         pi, pj = np.concatenate([i, ai]), np.concatenate([j, aj])
         values = np.concatenate([pairs, arm_pairs]) if arm_pairs.size else pairs
-        open_pair = (values < margin_m) & ~(braking[pi] & braking[pj])
-        add = (static < margin_m) & ~braking
+        settled = braking | recovering
+        open_pair = (values < margin_m) & ~(settled[pi] & settled[pj])
+        add = (static < margin_m) & ~settled
         for a, b in zip(pi[open_pair], pj[open_pair], strict=True):
-            if braking[a] or braking[b]:
-                add[b if braking[a] else a] = True
+            if settled[a] or settled[b]:
+                add[b if settled[a] else a] = True
             else:
                 # The lower robot yields first (larger number; the later one on a tie).
                 add[b if (priority[b], b) > (priority[a], a) else a] = True
-        add &= ~braking
+        add &= ~settled
         if not add.any():
             break
         for k in map(int, np.flatnonzero(add)):
             out[k] = bodies[k].brake(dt_s)
-            positions = with_trajectory(positions, k, trajectory(bodies[k], out[k], dt_s))
+            if k in tails:
+                # It continues the braking certified at the previous sample: that tube holds it.
+                tail, radii[k] = tails[k]
+                positions = with_trajectory(positions, k, tail)
+                geometry = replace(geometry, radii_m=radii)
+            else:
+                path = trajectory(bodies[k], out[k], dt_s)
+                positions = with_trajectory(positions, k, path)
+                if robust:
+                    radii[k] = footprints[k] + tube_of(bodies[k], out[k], path, dt_s)
+                    geometry = replace(geometry, radii_m=radii)
             if k in arm_paths:
                 arm_paths[k] = arm_trajectory(bodies[k], out[k], dt_s)
         braking |= add
-    return ShieldOutcome(out, braking)
+    certificates = (
+        Certificates({k: (positions[1:, k].copy(), float(radii[k])) for k in range(n)})
+        if robust
+        else None
+    )
+    return ShieldOutcome(out, braking, recovering, certificates)
+
+
+def _arm_tube(body: SafetyBody, command: Command, tube_m: float, dt_s: float) -> float:
+    """What the errors add to an arm's control points: its base's tube, and the heading and
+    joint rate errors at its reach (:func:`~qpcoord.safety.uncertainty.arm_tube_m`)."""
+    if body.estimate.exact:
+        return 0.0
+    assert body.arm is not None and command.joints is not None
+    travel = float(np.abs(command.joints - body.arm.joints).sum())
+    turn = trajectory_turn_rad(body, command, dt_s)
+    return tube_m + arm_tube_m(body.estimate, body.arm.reach_m, turn, travel)
 
 
 def _radii(body: SafetyBody) -> Array:

@@ -103,6 +103,55 @@ class World(Model):
         return b
 
 
+class Uncertainty(Model):
+    """What the safety layer is robust to (docs/safety.md, "Online and uncertain"): contact is
+    impossible for any errors within these bounds. All 0 (the default): exact observations
+    and plants, as in :func:`qpcoord.solve` without a faulty ``plant``."""
+
+    position_m: Annotated[float, Field(ge=0.0, le=1.0)] = Field(
+        0.0, description="an observed base position may be off by up to this (m)"
+    )
+    heading_rad: Annotated[float, Field(ge=0.0, le=0.5)] = Field(
+        0.0, description="an observed heading may be off by up to this (rad)"
+    )
+    velocity_frac: Annotated[float, Field(ge=0.0, lt=1.0)] = Field(
+        0.0,
+        description="an executed velocity (and turn rate, joint rate) may differ from its "
+        "setpoint by up to this fraction of the setpoint's size",
+    )
+    latency_s: Annotated[float, Field(ge=0.0, le=10.0)] = Field(
+        0.0, description="an observation may be up to this old (s) when it reaches the coordinator"
+    )
+
+    @property
+    def any(self) -> bool:
+        """Whether any bound is declared (else the layer is exactly the error-free one)."""
+        return bool(self.position_m or self.heading_rad or self.velocity_frac or self.latency_s)
+
+
+class PlantSpec(Model):
+    """qpcoord's simulated plants with bounded, seeded errors (:mod:`qpcoord.run.plants`)."""
+
+    position_noise_m: Annotated[float, Field(ge=0.0, le=1.0)] = Field(
+        0.0, description="every observed position is off by a draw within this disc (m)"
+    )
+    heading_noise_rad: Annotated[float, Field(ge=0.0, le=0.5)] = Field(
+        0.0, description="every observed heading is off by a draw within +- this (rad)"
+    )
+    velocity_error_frac: Annotated[float, Field(ge=0.0, lt=1.0)] = Field(
+        0.0,
+        description="every executed velocity, turn rate and joint rate is off its setpoint by "
+        "a draw within this fraction of the setpoint's size, held over the step",
+    )
+    latency_steps: int = Field(
+        0, ge=0, le=100, description="observations reach the coordinator this many steps late"
+    )
+    drop_rate: Annotated[float, Field(ge=0.0, le=1.0)] = Field(
+        0.0, description="chance that a robot misses a setpoint and keeps its previous one"
+    )
+    seed: int = Field(0, ge=0, description="seed of the draws (deterministic)")
+
+
 class Method(Model):
     """How chords are updated and followed. Every key is optional."""
 
@@ -185,6 +234,10 @@ class Method(Model):
     )
     safety_lookahead: Positive = Field(
         0.15, description="safety layer: look-ahead distance of a unicycle's controlled point (m)"
+    )
+    uncertainty: Uncertainty = Field(
+        default_factory=Uncertainty,
+        description="bounds on observation and actuation errors the safety layer is robust to",
     )
     qp_solver: str = Field(
         "osqp",
@@ -276,3 +329,6 @@ class Scenario(Model):
     world: World
     method: Method = Field(default_factory=Method)
     robots: Annotated[list[Robot], Field(min_length=1, max_length=MAX_ROBOTS)]
+    plant: PlantSpec | None = Field(
+        None, description="simulate with a faulty plant (errors, latency, drops); none: exact"
+    )
