@@ -8,15 +8,20 @@ True
 
 from qpcoord.errors import QpcoordError, ScenarioError, UnsupportedError
 from qpcoord.results.run import RunResult
-from qpcoord.run.coordinator import solve
+from qpcoord.run.coordinator import Coordinator
+from qpcoord.run.estimate import Observation, Setpoint
+from qpcoord.run.simulate import solve
 from qpcoord.scenario import Scenario, load_scenario, parse_scenario
 from qpcoord.version import __version__
 
 __all__ = [
+    "Coordinator",
+    "Observation",
     "QpcoordError",
     "RunResult",
     "Scenario",
     "ScenarioError",
+    "Setpoint",
     "UnsupportedError",
     "__version__",
     "load_scenario",

@@ -44,6 +44,14 @@ class PartsAgent:
         return self.base.name
 
     @property
+    def index(self) -> int:
+        return self.base.index
+
+    @index.setter
+    def index(self, value: int) -> None:
+        self.base.index = value
+
+    @property
     def priority(self) -> int:
         return self.base.priority
 
@@ -135,6 +143,15 @@ class PartsAgent:
         q = np.concatenate([[s.x_m, s.y_m, s.theta_rad], command.joints])
         self.arm.state = ArmState(q, command.rate)
         self.arm.track_deviation(self.arm.state.q)
+
+    def place(self, state: BaseState, joints: Array | None) -> None:
+        self.base.place(state, None)
+        arm = self.arm.state.q[3:] if joints is None else np.asarray(joints, float)
+        q = np.concatenate([[state.x_m, state.y_m, state.theta_rad], arm])
+        self.arm.state = ArmState(q, self.arm.state.rate)
+
+    def home(self, slack_m: float) -> bool:
+        return self.base.home(slack_m) and self.arm.at_goal(self.method.heading_tolerance)
 
     def settled(self, dt_s: float) -> bool:
         return self.base.settled(dt_s) and self.arm.at_goal(self.method.heading_tolerance)

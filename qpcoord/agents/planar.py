@@ -62,6 +62,15 @@ def at_goal_pose(
     )
 
 
+def near_goal_pose(state: BaseState, goal: Array, goal_heading_rad: float, method: Method,
+                   slack_m: float) -> bool:  # fmt: skip
+    """Within the goal tolerance less ``slack_m`` and the heading tolerance, at any speed."""
+    return (
+        float(np.linalg.norm(state.position - goal)) <= method.goal_tolerance - slack_m
+        and abs(float(wrap_angle(state.theta_rad - goal_heading_rad))) <= method.heading_tolerance
+    )
+
+
 def moved_holonomic(state: BaseState, nominal: BaseState, u: Array, dt_s: float) -> BaseState:
     """A holonomic base after ``dt_s`` at velocity ``u`` (heading as the nominal command)."""
     p = state.position + u * dt_s
@@ -155,6 +164,12 @@ class PlanarAgent(ABC):
         self.tracking_err_max_m = max(self.tracking_err_max_m, error_m)
         if self.chord.modification is not Modification.FIRST:
             self.chord.mark_passed(self.state.position, self._reach_m())
+
+    def place(self, state: BaseState, joints: Array | None) -> None:
+        self.state = state
+
+    def home(self, slack_m: float) -> bool:
+        return near_goal_pose(self.state, self.goal, self.goal_heading_rad, self.method, slack_m)
 
     def settled(self, dt_s: float) -> bool:
         return at_goal_pose(

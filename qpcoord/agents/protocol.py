@@ -12,7 +12,8 @@ sampling time it asks every robot, in this order (paper Sect. 2-4):
    future other bases must keep clear of); bases that follow their own plans renew them here;
 4. :meth:`Agent.command` -- its nominal motion for the sampling time, without moving;
    :meth:`Agent.safety_body` -- how the safety layer (:mod:`qpcoord.safety`) sees it;
-5. :meth:`Agent.apply` -- execute a command (the nominal one, or the safety layer's).
+5. :meth:`Agent.apply` -- after the robot executed a command (the nominal one, or the safety
+   layer's), where it went: the command's state as observed (:mod:`qpcoord.run.coordinator`).
 
 Robot kinds differ only inside the classes of :mod:`qpcoord.agents` that implement this.
 """
@@ -186,11 +187,25 @@ class Agent(Protocol):
         ...
 
     def apply(self, command: Command, t_s: float, dt_s: float) -> None:
-        """Execute ``command`` from ``t_s`` for ``dt_s``, and the bookkeeping after motion."""
+        """Take ``command``'s state as where the motion from ``t_s`` for ``dt_s`` brought it
+        (the executed state, as observed), and the bookkeeping after motion."""
         ...
+
+    def place(self, state: BaseState, joints: Array | None) -> None:
+        """Put it at ``state`` (and its arm at ``joints``) without any bookkeeping: where a
+        first observation finds it."""
+        ...
+
+    #: Its position in the run's list of robots (the level planner's key).
+    index: int
 
     def settled(self, dt_s: float) -> bool:
         """At its goal pose (and arm goal), at rest."""
+        ...
+
+    def home(self, slack_m: float) -> bool:
+        """Within the goal tolerance less ``slack_m`` of its goal, at its goal heading (and its
+        arm at its goal), whatever its speed."""
         ...
 
     def reroute(self, centres: Array, radii_m: Array) -> bool:

@@ -21,6 +21,7 @@ from qpcoord.agents.planar import (
     at_goal_pose,
     distance_to_polyline,
     goal_heading,
+    near_goal_pose,
     start_state,
     tracked_body,
 )
@@ -174,6 +175,19 @@ class UnifiedAgent:
         self.tracking_err_max_m = max(self.tracking_err_max_m, error)
         if self.chord.modification is not Modification.FIRST:
             self.chord.mark_passed(arm.state.q, self._reach_m())
+
+    def place(self, state: BaseState, joints: Array | None) -> None:
+        self.state = state
+        arm = self.arm.state.q[3:] if joints is None else np.asarray(joints, float)
+        old = self.arm.state.q
+        yaw = old[2] + float(wrap_angle(state.theta_rad - old[2]))
+        q = np.concatenate([[state.x_m, state.y_m, yaw], arm])
+        self.arm.state = ArmState(q, self.arm.state.rate)
+
+    def home(self, slack_m: float) -> bool:
+        return near_goal_pose(
+            self.state, self.goal, self.goal_heading_rad, self.method, slack_m
+        ) and self.arm.at_goal(self.method.heading_tolerance)
 
     def settled(self, dt_s: float) -> bool:
         return at_goal_pose(

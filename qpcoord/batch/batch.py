@@ -27,7 +27,7 @@ from qpcoord.batch.executors import DaskExecutor, Executor, LocalPool
 from qpcoord.errors import QpcoordError, RunTimeout, ScenarioError, UnsupportedError
 from qpcoord.output.files import save_run, write_tables
 from qpcoord.results.run import RUN_COLUMNS, run_key
-from qpcoord.run.coordinator import solve
+from qpcoord.run.simulate import solve
 from qpcoord.scenario import Scenario, load_scenario
 
 SCENARIO_SUFFIXES = (".yaml", ".yml")

@@ -17,7 +17,7 @@ import pytest
 
 from qpcoord.batch.batch import TIMING_COLUMNS, BatchOutcome, collect_files, run_batch
 from qpcoord.batch.executors import DaskExecutor, LocalPool
-from qpcoord.run import coordinator
+from qpcoord.run import simulate
 from qpcoord.scenario.generate import write
 from tests.conftest import PAPER
 
@@ -129,7 +129,7 @@ def _patch_solve(monkeypatch: pytest.MonkeyPatch, before: Callable[[str], float 
 
     Forked pool workers inherit the patched module.
     """
-    original = coordinator.solve
+    original = simulate.solve
 
     def patched(scenario, update=None, *, timeout_s=None):  # type: ignore[no-untyped-def]
         timeout_s = before(scenario.name) or timeout_s
