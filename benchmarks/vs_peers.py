@@ -201,13 +201,13 @@ def scenes(sizes: list[int], quick: bool) -> list[Scenario]:
 
 
 def holonomic(s: Scenario) -> bool:
-    return all(robot_model(r.model, r.drive).drive is Drive.HOLONOMIC for r in s.robots)
+    return all(r.robot_model().drive is Drive.HOLONOMIC for r in s.robots)
 
 
 def metrics(s: Scenario, positions: np.ndarray) -> tuple[RunMetrics, int]:
     """The same metrics code for every method, from positions (T, R, 2) at the scene's dt."""
     world = StaticWorld.from_spec(s.world)
-    radii = np.array([robot_model(r.model, r.drive).radius_m for r in s.robots])
+    radii = np.array([r.robot_model().radius_m for r in s.robots])
     geometry = Geometry.of(world, radii)
     run, robots = evaluate(
         names=[r.name for r in s.robots],
@@ -229,7 +229,7 @@ def navground_run(s: Scenario, behavior: str) -> tuple[RunMetrics, float, int]:
     world = sim.World()
     goals = np.array([r.goal.base[:2] for r in s.robots], float)
     for r in s.robots:
-        model = robot_model(r.model, r.drive)
+        model = r.robot_model()
         agent = sim.Agent(radius=model.radius_m)
         if model.drive is Drive.HOLONOMIC:
             kinematics: Any = core.Kinematics.make_type("Omni")
@@ -274,7 +274,7 @@ def navground_run(s: Scenario, behavior: str) -> tuple[RunMetrics, float, int]:
 def rvo2_run(s: Scenario) -> tuple[RunMetrics, float, int]:
     import pyrvo
 
-    model = robot_model(s.robots[0].model, s.robots[0].drive)
+    model = s.robots[0].robot_model()
     dt, tol = s.time.dt, s.method.goal_tolerance
     sim = pyrvo.RVOSimulator(
         dt, RANGE_M, MAX_NEIGHBORS, TIME_HORIZON_S, TIME_HORIZON_OBST_S, model.radius_m,

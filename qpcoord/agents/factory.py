@@ -12,7 +12,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from qpcoord.agents.protocol import Agent
-from qpcoord.robots.catalog import robot_model
 from qpcoord.robots.model import RobotModel
 from qpcoord.scenario.schema import Method, Robot, Scenario
 from qpcoord.world.static import StaticWorld
@@ -71,7 +70,7 @@ def make_agents(
     :data:`KINDS`) that matches."""
     agents = []
     for index, robot in enumerate(scenario.robots):
-        model = robot_model(robot.model, robot.drive)
+        model = robot.robot_model()
         build = kind_of(robot, model, scenario.method, kinds).build()
         agents.append(build(index, robot, model, update, scenario.method, world))
     return agents

@@ -127,7 +127,7 @@ def unicycle_limits(
     dv, dw = model.a_max_mps2 * dt_s, model.alpha_max_radps2 * dt_s
     v = float(np.clip(v, v_prev - dv, v_prev + dv))
     w = float(np.clip(w, w_prev - dw, w_prev + dw))
-    v = float(np.clip(v, -model.v_max_mps, model.v_max_mps))
+    v = float(np.clip(v, model.v_min_mps, model.v_max_mps))
     w = float(np.clip(w, -model.omega_max_radps, model.omega_max_radps))
     if model.drive is Drive.SKID_STEER:
         wheel = abs(v) + abs(w) * model.track_m / 2.0

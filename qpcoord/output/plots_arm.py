@@ -71,7 +71,7 @@ def plot_arm_views(result: RunResult, robot: str) -> Figure:
     ax3 = fig.add_subplot(grid[0], projection="3d")
     front = fig.add_subplot(grid[1])
     top = fig.add_subplot(grid[2])
-    base_radius = get_model(result.scenario.robots[i].model).radius_m
+    base_radius = result.scenario.robots[i].robot_model().radius_m
     shades = plt.get_cmap("viridis")(np.linspace(0.0, 0.9, len(shown)))
     for k, colour in zip(shown, shades, strict=True):
         p = points[k]
@@ -91,7 +91,7 @@ def plot_arm_views(result: RunResult, robot: str) -> Figure:
     ax3.plot(line[:, 0], line[:, 1], line[:, 2], "--", color="k", lw=0.8)
     for j in others:
         spec = result.scenario.robots[j]
-        model = get_model(spec.model)
+        model = spec.robot_model()
         # Drawn where it comes closest to the manipulator's base.
         gap = np.linalg.norm(result.poses[:, j, :2] - result.poses[:, i, :2], axis=1)
         x, y = (float(v) for v in result.poses[int(np.argmin(gap)), j, :2])
@@ -142,7 +142,7 @@ def plot_plan_vs_executed(result: RunResult, robot: str) -> Figure:
     for j, other in enumerate(result.scenario.robots):
         if other.name != robot:
             x, y = result.poses[-1, j, :2]
-            top.add_patch(Circle((float(x), float(y)), get_model(other.model).radius_m,
+            top.add_patch(Circle((float(x), float(y)), other.robot_model().radius_m,
                                  color="tab:blue", alpha=0.35))  # fmt: skip
     top.plot(planned[:, 0], planned[:, 1], "--", color="0.4", lw=1.2, label="base, planned")
     top.plot(executed[:, 0], executed[:, 1], color="0.1", lw=1.6, label="base, executed")

@@ -18,8 +18,6 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrow, Polygon, Rectangle
 
-from qpcoord.robots.catalog import get_model
-
 if TYPE_CHECKING:
     from qpcoord.results.run import RunResult
 
@@ -71,7 +69,7 @@ def plot_paths(result: RunResult) -> Figure:
     marks = np.unique(np.linspace(0, T - 1, min(FOOTPRINTS_SHOWN, T)).round().astype(int))
     for i, spec in enumerate(result.scenario.robots):
         c = colours[i]
-        radius = get_model(spec.model).radius_m
+        radius = spec.robot_model().radius_m
         for rank, s in enumerate(shown):
             chord = result.chords[s, i]
             ax.plot(chord[:, 0], chord[:, 1], ls="--", lw=0.8, marker=".", ms=3, color=c,
@@ -102,7 +100,7 @@ def animate(result: RunResult, path: object, fps: int = 10, max_frames: int = 15
     fig, ax = plt.subplots(figsize=(6.0, 5.6))
     _draw_world(ax, result)
     colours = _colours(len(result.robot_names))
-    radii = [get_model(s.model).radius_m for s in result.scenario.robots]
+    radii = [s.robot_model().radius_m for s in result.scenario.robots]
     discs = [Circle((0.0, 0.0), r, color=c, alpha=0.5) for r, c in zip(radii, colours, strict=True)]
     for disc in discs:
         ax.add_patch(disc)

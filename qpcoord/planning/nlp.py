@@ -449,7 +449,7 @@ class LevelPlanner:
             r = m.radius_m
             at_xy, at_u = nlp.at_state[i][1:, :2], nlp.at_control[i]
             nlp.lbw[at_xy], nlp.ubw[at_xy] = [xmin + r, ymin + r], [xmax - r, ymax - r]
-            nlp.lbw[at_u] = [-m.v_max_mps, -m.omega_max_radps]
+            nlp.lbw[at_u] = [m.v_min_mps, -m.omega_max_radps]
             nlp.ubw[at_u] = [m.v_max_mps, m.omega_max_radps]
             if soft:
                 nlp.lbw[nlp.at_slack[i]] = 0.0

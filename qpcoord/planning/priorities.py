@@ -25,7 +25,6 @@ import numpy as np
 
 from qpcoord.geometry import polyline_length
 from qpcoord.planning.guidance import Guidance
-from qpcoord.robots.catalog import robot_model
 from qpcoord.scenario.schema import Scenario
 from qpcoord.world.static import StaticWorld
 
@@ -54,7 +53,7 @@ def resolve_priorities(scenario: Scenario, world: StaticWorld) -> Scenario:
     for k, (robot, auto) in enumerate(zip(scenario.robots, rank, strict=True)):
         if not auto:
             continue
-        radius = robot_model(robot.model, robot.drive).radius_m
+        radius = robot.robot_model().radius_m
         start, goal = np.asarray(robot.start.base[:2]), np.asarray(robot.goal.base[:2])
         length = guided_length_m(world, radius, start, goal)
         keys.append((-round(length, 9), -radius, k))

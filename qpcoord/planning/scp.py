@@ -591,7 +591,7 @@ class LevelSCP:
         G, g = [], []
         for m in self.models:
             rows: list[list[float]] = [[1, 0], [-1, 0], [0, 1], [0, -1]]
-            bound = [m.v_max_mps, m.v_max_mps, m.omega_max_radps, m.omega_max_radps]
+            bound = [m.v_max_mps, -m.v_min_mps, m.omega_max_radps, m.omega_max_radps]
             half = m.track_m / 2.0
             if m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps):
                 rows += [[1, half], [-1, -half], [1, -half], [-1, half]]

@@ -20,6 +20,7 @@ Turn-rate and acceleration limits are conservative values for indoor operation a
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import replace
 from pathlib import Path
 
@@ -97,7 +98,12 @@ def get_model(name: str) -> RobotModel:
         ) from None
 
 
-def robot_model(name: str, drive: str | None = None) -> RobotModel:
-    """The model of a scenario robot: its catalog or MJCF model, with its drive overridden."""
+def robot_model(
+    name: str, drive: str | None = None, limits: Mapping[str, float] | None = None
+) -> RobotModel:
+    """The model of a scenario robot: its catalog or MJCF model, with its drive and limits
+    (``RobotModel`` field names) overridden."""
     model = get_model(name)
-    return model if drive is None else replace(model, drive=Drive(drive))
+    if drive is not None:
+        model = replace(model, drive=Drive(drive))
+    return replace(model, **dict(limits)) if limits else model  # type: ignore[arg-type]

@@ -39,6 +39,8 @@ class RobotModel:
         wheel_speed_max_mps: skid-steer wheel-speed bound, ``|v +- omega B/2| <= v_w``.
         arm_dof: number of arm joints (0 for a bare base).
         arm_speed_max_radps: bound on every arm joint's speed.
+        v_reverse_max_mps: how fast a unicycle may back up (0: never; it is bounded by
+            ``v_max_mps`` too).
         mjcf: the MJCF model of a manipulator (kinematics and control points), else ``None``.
     """
 
@@ -55,6 +57,12 @@ class RobotModel:
     arm_dof: int = 0
     arm_speed_max_radps: float = 0.0
     mjcf: Path | None = None
+    v_reverse_max_mps: float = float("inf")
+
+    @property
+    def v_min_mps(self) -> float:
+        """The lowest speed along its heading: ``-min(v_max, v_reverse_max)``."""
+        return -min(self.v_max_mps, self.v_reverse_max_mps)
 
 
 #: A model name ending so is the path of a user's MJCF file.

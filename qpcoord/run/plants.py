@@ -33,7 +33,6 @@ import numpy as np
 
 from qpcoord.agents.protocol import Sample
 from qpcoord.geometry import Array, wrap_angle
-from qpcoord.robots.catalog import robot_model
 from qpcoord.robots.model import RobotModel
 from qpcoord.run.estimate import Observation, Setpoint
 from qpcoord.scenario.schema import PlantSpec, Scenario
@@ -60,7 +59,7 @@ class SimulatedPlant:
 
     def __init__(self, scenario: Scenario, spec: PlantSpec | None = None) -> None:
         self.names = [r.name for r in scenario.robots]
-        self.models: list[RobotModel] = [robot_model(r.model, r.drive) for r in scenario.robots]
+        self.models: list[RobotModel] = [r.robot_model() for r in scenario.robots]
         self.states = [
             TrueState(float(r.start.base[0]), float(r.start.base[1]),
                       float(wrap_angle(r.start.base[2])),

@@ -328,7 +328,7 @@ def unicycle_input_bounds(
     """Rows ``B (v, w) <= c``: speed, turn rate, accelerations and skid-steer wheel speeds."""
     dv, dw = model.a_max_mps2 * dt_s, model.alpha_max_radps2 * dt_s
     rows = [
-        ([1.0, 0.0], model.v_max_mps), ([-1.0, 0.0], model.v_max_mps),
+        ([1.0, 0.0], model.v_max_mps), ([-1.0, 0.0], -model.v_min_mps),
         ([0.0, 1.0], model.omega_max_radps), ([0.0, -1.0], model.omega_max_radps),
         ([1.0, 0.0], v0 + dv), ([-1.0, 0.0], dv - v0),
         ([0.0, 1.0], w0 + dw), ([0.0, -1.0], dw - w0),

@@ -234,7 +234,7 @@ def check_scenario(scenario: Scenario, source: str) -> None:
             raise ScenarioError(
                 source, f"{at}.task.ee_line", f"model {robot.model} has no end effector"
             )
-        r = model.radius_m
+        r = robot.robot_model().radius_m
         for which, pose in (("start", robot.start), ("goal", robot.goal)):
             x, y = pose.base[0], pose.base[1]
             if not (xmin + r <= x <= xmax - r and ymin + r <= y <= ymax - r):
@@ -276,7 +276,7 @@ def _check_goals_reachable(source: str, scenario: Scenario) -> None:
     world = StaticWorld.from_spec(scenario.world)
     spaces: dict[float, Any] = {}  # one free space per footprint radius
     for i, robot in enumerate(scenario.robots):
-        r = get_model(robot.model).radius_m
+        r = robot.robot_model().radius_m
         if r not in spaces:
             spaces[r] = reachable_space(world, r)
         start, goal = np.asarray(robot.start.base[:2]), np.asarray(robot.goal.base[:2])
@@ -297,9 +297,7 @@ def _check_no_overlap(source: str, scenario: Scenario, which: str) -> None:
             pa = np.asarray(getattr(a, which).base[:2])
             pb = np.asarray(getattr(b, which).base[:2])
             gap = (
-                float(np.linalg.norm(pa - pb))
-                - get_model(a.model).radius_m
-                - get_model(b.model).radius_m
+                float(np.linalg.norm(pa - pb)) - a.robot_model().radius_m - b.robot_model().radius_m
             )
             if gap < 0.0:
                 raise ScenarioError(

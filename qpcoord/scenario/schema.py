@@ -11,6 +11,9 @@ from typing import Annotated, Any, Literal, cast
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from qpcoord.robots.catalog import robot_model
+from qpcoord.robots.model import RobotModel
+
 NAME_PATTERN = r"^[a-z0-9-]+$"
 ROBOT_NAME_PATTERN = r"^[A-Za-z0-9_-]+$"
 
@@ -285,6 +288,31 @@ def _bare_list_is_base(value: Any) -> Any:
     return {"base": value} if isinstance(value, list) else value
 
 
+class Limits(Model):
+    """A robot's footprint and drive limits where they differ from its model's (a robot that is
+    not in the catalog: a navground agent, another make of base)."""
+
+    radius_m: Positive | None = Field(None, description="footprint disc radius (m)")
+    height_m: Positive | None = Field(None, description="height of its cylinder (m)")
+    v_max_mps: Positive | None = Field(None, description="top speed (m/s)")
+    omega_max_radps: Positive | None = Field(None, description="top turn rate (rad/s)")
+    a_max_mps2: Positive | None = Field(None, description="acceleration bound (m/s^2)")
+    alpha_max_radps2: Positive | None = Field(
+        None, description="angular acceleration bound (rad/s^2)"
+    )
+    track_m: Positive | None = Field(None, description="wheel track of a unicycle (m)")
+    wheel_speed_max_mps: Positive | None = Field(
+        None, description="wheel-speed bound of a skid-steer base, |v| + |w| B / 2 (m/s)"
+    )
+    v_reverse_max_mps: NonNegative | None = Field(
+        None, description="how fast a unicycle may back up (m/s; 0: it cannot)"
+    )
+
+    def values(self) -> dict[str, float]:
+        """The limits given, by the model's field names."""
+        return {k: v for k, v in self.model_dump().items() if v is not None}
+
+
 class Robot(Model):
     name: str = Field(pattern=ROBOT_NAME_PATTERN)
     model: str = Field(description="catalog model name")
@@ -303,6 +331,9 @@ class Robot(Model):
     drive: Literal["holonomic", "differential", "skid-steer"] | None = Field(
         None, description="override the model's drive (e.g. a holonomic variant of a base)"
     )
+    limits: Limits | None = Field(
+        None, description="override the model's footprint and drive limits"
+    )
 
     _wrap_start = field_validator("start", mode="before")(_bare_list_is_base)
     _wrap_goal = field_validator("goal", mode="before")(_bare_list_is_base)
@@ -317,6 +348,11 @@ class Robot(Model):
     @property
     def k_c_base(self) -> float:
         return self.elastic.get("base", 1.0)
+
+    def robot_model(self) -> RobotModel:
+        """Its model: the catalog's (or its MJCF's), with its drive and limits overridden."""
+        return robot_model(self.model, self.drive, None if self.limits is None else
+                           self.limits.values())  # fmt: skip
 
 
 class Scenario(Model):

@@ -93,7 +93,7 @@ class OutsidePlant:
 
     def min_clearance(self) -> float:
         """Smallest true clearance between footprints and from the walls, at every sub-step."""
-        radii = np.array([robot_model(r.model, r.drive).radius_m for r in self.scenario.robots])
+        radii = np.array([r.robot_model().radius_m for r in self.scenario.robots])
         track = np.stack(self.track)
         rel = track[:, :, None] - track[:, None]
         gap = np.linalg.norm(rel, axis=-1) - radii[:, None] - radii[None]
@@ -173,7 +173,7 @@ def test_setpoints_carry_each_drive_s_fields() -> None:
     setpoints: dict[str, Setpoint] = {}
     for _ in zip(range(5), drive(coordinator, plant, 10.0), strict=False):
         setpoints = coordinator.decide(coordinator._t_s)
-    kinds = {r.name: robot_model(r.model, r.drive) for r in scenario.robots}
+    kinds = {r.name: r.robot_model() for r in scenario.robots}
     for name, sp in setpoints.items():
         if kinds[name].drive.is_nonholonomic:
             assert sp.v_mps is not None
