@@ -27,7 +27,7 @@ RANKS = {
     "safety": 5,
     "agents": 6,
     "run": 7,
-    "output": 8,
+    "output": 8, "adapters": 8,
     "batch": 9,
     "cli": 10, "__init__": 10,
 }  # fmt: skip

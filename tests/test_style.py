@@ -14,8 +14,8 @@ from tests.conftest import ROOT
 @pytest.mark.parametrize(
     "command",
     [
-        ["ruff", "check", "qpcoord", "tests", "benchmarks", "scripts"],
-        ["ruff", "format", "--check", "qpcoord", "tests", "benchmarks", "scripts"],
+        ["ruff", "check", "qpcoord", "tests", "benchmarks", "scripts", "examples"],
+        ["ruff", "format", "--check", "qpcoord", "tests", "benchmarks", "scripts", "examples"],
         [sys.executable, "-m", "mypy"],
     ],
     ids=["ruff-check", "ruff-format", "mypy"],

@@ -1,0 +1,1 @@
+"""Outside worlds that talk to a :class:`~qpcoord.run.coordinator.Coordinator`."""

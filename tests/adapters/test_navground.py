@@ -1,0 +1,71 @@
+"""qpcoord as a navground behaviour: registered by its entry point, run by navground's own
+simulator and experiments, judged by navground's own collision and task records."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from tests.conftest import ROOT
+
+sim = pytest.importorskip("navground.sim")
+core = pytest.importorskip("navground.core")
+EXAMPLES = ROOT / "examples" / "navground"
+
+
+def run_experiment(text: str) -> Any:
+    import qpcoord.adapters.navground  # noqa: F401
+
+    experiment = sim.load_experiment(text)
+    experiment.run()
+    return next(iter(experiment.runs.values()))
+
+
+def test_the_entry_point_registers_behaviour_type_qpcoord() -> None:
+    """A fresh interpreter that only loads navground's plugins knows the type."""
+    code = (
+        "from navground import core, sim; sim.load_plugins(); "
+        "b = core.Behavior.make_type('qpcoord'); print(type(b).__name__, b.update)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True)  # fmt: skip
+    assert out.stdout.split() == ["QpcoordBehavior", "qp"]
+
+
+@pytest.mark.parametrize("kinematics", ["Omni", "2WDiff"])
+def test_agents_swap_places_without_a_collision_event(kinematics: str) -> None:
+    data = yaml.safe_load((EXAMPLES / "antipodal.yaml").read_text())
+    group = data["scenario"]["groups"][0]
+    group["number"] = 6
+    if kinematics == "2WDiff":
+        group["kinematics"] = {"type": "2WDiff", "max_speed": 0.8, "wheel_axis": 0.4}
+    run = run_experiment(yaml.safe_dump(data))
+    agents = run.world.agents
+    assert len(run.collisions) == 0
+    assert all(a.task.done() for a in agents), [a.position for a in agents]
+    assert run.recorded_steps < data["steps"]  # ended because every agent was idle
+
+
+def test_every_agent_gets_through_the_doorway_without_a_collision_event() -> None:
+    """The doorway example as it is: two-wheeled agents that cannot back up (navground's
+    default), from both sides of a wall through its 1.6 m gap."""
+    run = run_experiment((EXAMPLES / "doorway.yaml").read_text())
+    agents = run.world.agents
+    assert len(run.collisions) == 0
+    assert all(a.task.done() for a in agents), [a.position for a in agents]
+
+
+def test_navground_s_command_line_runs_an_example(tmp_path: Path) -> None:
+    data = yaml.safe_load((EXAMPLES / "cross.yaml").read_text())
+    data["steps"] = 30
+    path = tmp_path / "cross.yaml"
+    path.write_text(yaml.safe_dump(data))
+    proc = subprocess.run(["navground_py", "run", str(path)], capture_output=True, text=True,
+                          timeout=300, cwd=tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "Experiment done" in proc.stdout + proc.stderr, proc.stdout + proc.stderr
