@@ -18,8 +18,10 @@ time late (stamped). Draws seeded by the scene's seed.
 Scenes: the stress set's families, sizes and seeds (:mod:`qpcoord.scenario.stress`) with the
 default method (``--scenes`` of them), and vs_peers' navground scenes with 8 and 16 agents.
 
-Then ``Coordinator.step`` itself for 64 robots of the ``random`` family at 1x, driven by an
-outside loop: its wall-clock time per call, median and p95, against half the sampling time.
+Then ``Coordinator.step`` itself for 64 robots of the ``random`` family at 1x (all Xavier, as in
+``benchmarks/safety.py`` and ``benchmarks/scaling.py``, and the mixed fleet), driven by an
+outside loop through a whole run: its wall-clock time per call, median and p95, against half
+the sampling time.
 
 Run: ``python benchmarks/faults.py [--scenes 12] [--workers 2]`` (``--quick``: two small
 scenes, 16 robots for the step timing, no file).
@@ -106,10 +108,11 @@ def run(job: Job) -> tuple[Job, dict[str, float]]:
     }  # fmt: skip
 
 
-def step_times(robots: int, steps: int) -> list[float]:
-    """Wall-clock ms of ``Coordinator.step`` for ``robots`` random-family robots at 1x, over
-    ``steps`` sampling times of an outside loop (qpcoord's faulty plant stands for the robots)."""
-    scenario = declared(generated("random", robots, 0))
+def step_times(robots: int, model: str | None, steps: int) -> list[float]:
+    """Wall-clock ms of ``Coordinator.step`` for ``robots`` random-family robots at 1x through a
+    run (at most ``steps`` sampling times) of an outside loop; qpcoord's faulty plant stands for
+    the robots."""
+    scenario = declared(generated("random", robots, 0, model=model))
     coordinator = Coordinator(scenario, "qp")
     robots_ = SimulatedPlant(scenario, plant("1x", 0))
     dt, out = scenario.time.dt, []
@@ -118,6 +121,8 @@ def step_times(robots: int, steps: int) -> list[float]:
         start = time.perf_counter()
         setpoints = coordinator.step(k * dt, observations)
         out.append((time.perf_counter() - start) * 1e3)
+        if coordinator.done:
+            break
         robots_.execute(setpoints, dt)
     return out
 
@@ -133,7 +138,7 @@ def main() -> None:
         timed_robots, timed_steps = 16, 10
     else:
         sources = [f"{f}:{n}:{s}" for f, n, s in stress_set(args.scenes)] + list(NAVGROUND)
-        timed_robots, timed_steps = 64, 40
+        timed_robots, timed_steps = 64, 2000
     report = Report(
         "faults",
         f"faulty plants at 0, 1x and 2x the declared bounds (position {POSITION_M} m, heading "
@@ -173,12 +178,15 @@ def main() -> None:
             spread = f"{statistics.median(rs):.2f} | {max(rs):.2f}" if rs else " | "
             report(f"| {level} | {update} | {len(rows)} | {touched} | {home} | {spread} |")
     report()
-    times = step_times(timed_robots, timed_steps)
     half = 0.5 * 1e3 * generated("random", timed_robots, 0).time.dt
-    report("| Coordinator.step | robots | steps | median ms | p95 ms | half the sampling time ms |")
+    report("| Coordinator.step, qp, 1x | robots | steps | median ms | p95 ms "
+           "| half the sampling time ms |")  # fmt: skip
     report("|---|---|---|---|---|---|")
-    report(f"| qp, 1x | {timed_robots} | {timed_steps} | {statistics.median(times):.2f} "
-           f"| {float(np.percentile(times, 95)):.2f} | {half:.0f} |")  # fmt: skip
+    for model in ("xavier", None):
+        times = step_times(timed_robots, model, timed_steps)
+        report(f"| random, {model or 'mixed'} | {timed_robots} | {len(times)} "
+               f"| {statistics.median(times):.2f} | {float(np.percentile(times, 95)):.2f} "
+               f"| {half:.0f} |")  # fmt: skip
     report.close()
 
 

@@ -325,7 +325,7 @@ class Coordinator:
             bodies = [self._body(a, c) for a, c in zip(agents, commands, strict=True)]
             if m.uncertainty.any:
                 for k, a in enumerate(agents):
-                    if self._holds(a):
+                    if self._holds(a, bodies[k].stop_reach_m(dt)):
                         commands[k] = bodies[k].brake(dt)
                         bodies[k] = self._body(a, commands[k])
             if self.safety is not None:
@@ -340,13 +340,14 @@ class Coordinator:
         estimate = self._tracks[agent.name].estimate
         return body if estimate.exact else replace(body, estimate=estimate)
 
-    def _holds(self, agent: Agent) -> bool:
-        """Whether it brakes to hold still at its goal: a robot home by a margin of its
-        position uncertainty holds until its estimate leaves the goal tolerance by as much
-        (the hysteresis keeps it from chasing the noise of its observations)."""
+    def _holds(self, agent: Agent, reach_m: float) -> bool:
+        """Whether it brakes to hold still at its goal, so as not to chase the noise of its
+        observations: from when it is home by its position uncertainty and the distance it
+        brakes in (``reach_m``; its true position then stays within the goal tolerance) until
+        its estimate leaves the goal tolerance less that uncertainty."""
         track = self._tracks[agent.name]
         e = track.estimate.position_m
-        track.holding = agent.home(-e) if track.holding else agent.home(e)
+        track.holding = agent.home(e) if track.holding else agent.home(e + reach_m)
         return track.holding
 
     def _send(self, agent: Agent, command: Command, t_s: float) -> Setpoint:
