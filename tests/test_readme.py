@@ -38,11 +38,25 @@ def test_a_stale_block_is_found(tmp_path: Path) -> None:
     assert script.main(args[1:]) == 0 and script.main(args) == 0  # rewritten, then current
 
 
+#: A number as a whole token: not a piece of a longer one (``38.8`` is not in ``38.81``).
+NUMBER = re.compile(r"(?<![\d.])-?\d+(?:\.\d+)?(?:e-?\d+)?(?!\d|\.\d)")
+
+
+def numbers_in(text: str) -> set[float]:
+    return {float(token) for token in NUMBER.findall(text)}
+
+
+def test_numbers_are_read_as_whole_tokens() -> None:
+    assert numbers_in("| 38.81 | 1.23x | 7 ms, 0.5.") == {38.81, 1.23, 7.0, 0.5}
+    assert 38.8 not in numbers_in("38.81") and 1.0 not in numbers_in("12 and 1.5")
+
+
 def test_quoted_benchmark_figures_stand_in_their_outputs() -> None:
-    """Every ``(results/bench/X.md: a, b, ...)`` citation lists numbers found in X.md."""
+    """Every ``(results/bench/X.md: a, b, ...)`` citation lists numbers that stand in X.md as
+    numbers of their own, token by token."""
     cited = re.findall(r"\(results/bench/([a-z_]+\.md): ([^)]*)\)", README)
     assert cited, "the README quotes no benchmark"
     for name, numbers in cited:
-        text = (ROOT / "results" / "bench" / name).read_text()
-        for number in re.findall(r"-?\d+(?:\.\d+)?(?:e-?\d+)?", numbers):
-            assert number in text, (name, number)
+        found = numbers_in((ROOT / "results" / "bench" / name).read_text())
+        for number in NUMBER.findall(numbers):
+            assert float(number) in found, (name, number)

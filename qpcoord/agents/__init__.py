@@ -1,1 +1,1 @@
-"""qpcoord.agents.legacy."""
+"""Robot kinds: every kind of robot a run coordinates, behind one protocol (:mod:`.protocol`)."""

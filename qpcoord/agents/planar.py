@@ -185,17 +185,16 @@ class PlanarAgent(ABC):
         # guidance margin; with no path at all, the straight segment (as Guidance.path).
         here, radius = self.state.position, self.model.radius_m
         shares = (*PASS_SHARES, 0.0) if self.pass_radius_m > 0.0 else (0.0,)
-        path = np.stack([here, self.goal]).astype(float)
         for share in shares:
             wide = self.world.with_discs(centres, radii_m + share * self.pass_radius_m)
             found = Guidance(wide, radius).route(here, self.goal)
             if found is not None:
-                path = found
-                break
+                self._lay(found)
+                return True
         # Even a straight path is a new chord: a stuck chord can be bunched in a pocket of
         # Eq. 3 with a free way out (the ranges it is laid with then keep it straight).
-        self._lay(path)
-        return True
+        self._lay(np.stack([here, self.goal]).astype(float))
+        return False
 
     def _lay(self, path: Array) -> None:
         """The chord along a guidance path, and the ranges toward what does not move that keep

@@ -226,9 +226,3 @@ class UnicycleDrive:
             omega_radps=w,
         )
 
-
-def drive_for(model: RobotModel, goal_tol_m: float) -> BaseDrive:
-    """The drive of a catalog model."""
-    if model.drive is Drive.HOLONOMIC:
-        return HolonomicDrive(model)
-    return UnicycleDrive(model, goal_tol_m)

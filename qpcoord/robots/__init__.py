@@ -1,4 +1,4 @@
-"""Robot models: the catalog of planar bases (and, later, the manipulator's MJCF model)."""
+"""Robot models: the catalog of bases and manipulators, and the manipulator's MJCF kinematics."""
 
 from qpcoord.robots.catalog import CATALOG, get_model
 from qpcoord.robots.model import Drive, RobotModel

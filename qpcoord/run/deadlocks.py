@@ -130,7 +130,10 @@ class DeadlockMonitor:
                 moving_on = t_s - self._progress_at < s.window_s
                 candidates = [j for j in blockers if settled[j] or not moving_on[j]]
             self._swap_priority(i, candidates, agents)
-            self._pending[i] = a.reroute(positions[blockers], radii[blockers])
+            # A resolution is pending whenever the chord was laid anew, along a route or straight.
+            before = a.chord
+            a.reroute(positions[blockers], radii[blockers])
+            self._pending[i] = a.chord is not before
             self._best[i], self._since[i] = distance, t_s
 
     def _swap_priority(self, i: int, blockers: list[int], agents: Sequence[Agent]) -> None:

@@ -81,16 +81,24 @@ def test_polygon_and_wall_normals_point_away() -> None:
     assert d[0, 1] == pytest.approx(5.5 - 0.1)  # xmin wall
 
 
-def test_free_chord_relaxes_to_the_straight_evenly_spaced_line() -> None:
+def test_free_chord_relaxes_to_the_straight_line_in_order() -> None:
     chord = Chord.straight(np.array([0.0, 0.0]), np.array([5.0, 0.0]), 20, Modification.FIRST)
     j = np.arange(1, 21)
     chord.poses[1:-1, 1] += 0.4 * np.sin(np.pi * j / 21)  # symmetric bulge, even spacing in x
     ForceUpdate().update(chord, ObstacleField(), PARAMS, 20000)
     assert force_residual(chord, ObstacleField(), PARAMS) < 1e-9
     np.testing.assert_allclose(chord.poses[:, 1], 0.0, atol=1e-8)
-    spacing = np.diff(chord.poses[:, 0])
-    assert spacing.min() > 0.0
-    np.testing.assert_allclose(spacing, 5.0 / 21, rtol=0.1)
+    assert np.diff(chord.poses[:, 0]).min() > 0.0  # no way pose folds back
+
+
+def test_a_straight_chord_is_an_equilibrium_of_eq2_whatever_its_spacing() -> None:
+    """``w_j`` puts the target at ``p^j``'s own share of the way between its neighbours, so a
+    straight chord feels no elastic force, however unevenly spaced (Eq. 2 straightens a chord;
+    it does not space it out: a midpoint rule, ``w_j = 1/2``, would)."""
+    s = np.sort(np.random.default_rng(3).uniform(0.0, 1.0, 22))
+    s[0], s[-1] = 0.0, 1.0
+    points = np.stack([5.0 * s, 2.0 * s], axis=1)
+    np.testing.assert_allclose(elastic_force(points, 1.7), 0.0, atol=1e-12)
 
 
 def test_force_step_is_alpha_times_net_force() -> None:

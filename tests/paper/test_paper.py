@@ -41,8 +41,12 @@ def test_fig6_priority_shortens_the_total_path_of_fig5() -> None:
     assert total["fig6_priority"] < total["fig5_no_priority"]
 
 
-def test_fig5_without_priority_everyone_detours_more() -> None:
+def test_fig5_without_priority_bullwinkle_detours_and_fig6_s_top_robot_goes_straight() -> None:
+    """Paper Fig. 5 against Fig. 6: Bullwinkle gives way to the others when no one has
+    priority, and drives straight through as the highest priority (the Scout's path is the
+    same in both, 1.006 of its straight line: it is out of the others' way)."""
     assert metrics("fig5_no_priority", "bullwinkle")["path_ratio"] > 1.05
+    assert metrics("fig6_priority", "bullwinkle")["path_ratio"] < 1.01
 
 
 def test_figs7_to_9_peoplebot_jerk_basic_largest_first_smallest() -> None:

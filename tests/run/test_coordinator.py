@@ -144,8 +144,14 @@ def test_robots_out_of_reach_are_left_out() -> None:
 @pytest.mark.parametrize(
     ("repulsion", "model"), [("current", "xavier"), ("predicted", "xavier"), ("predicted", None)]
 )
-def test_the_spatial_index_changes_nothing_but_the_cost(repulsion: str, model: str | None) -> None:
-    """Xavier robots, and mixed catalog robots (other radii and top speeds, unicycle bases)."""
+def test_the_spatial_index_changes_the_motion_by_rounding_only(repulsion: str, model: str | None
+                                                               ) -> None:  # fmt: skip
+    """Xavier robots, and mixed catalog robots (other radii and top speeds, unicycle bases).
+
+    Not bit for bit: without the index every robot's field holds every other robot, the far ones
+    adding exact zeros, and numpy's pairwise sums group the terms by the arrays' lengths, so
+    they round differently in the last digit (1e-15 m in a step); over 80 steps of present-pose
+    repulsion that grows to 4e-8 m. A neighbour the index missed moves robots by centimetres."""
     from qpcoord.scenario.generate import scenario as generated
 
     s = generated("random", 12, 2, model=model)
@@ -160,7 +166,7 @@ def test_the_spatial_index_changes_nothing_but_the_cost(repulsion: str, model: s
     for update in ("force", "qp"):
         indexed = solve(s, update)
         every = solve(s, update, spatial_index=False)
-        np.testing.assert_allclose(indexed.poses, every.poses, atol=1e-6)
+        np.testing.assert_allclose(indexed.poses, every.poses, rtol=0.0, atol=1e-6)
 
 
 def test_goals_closer_than_d_r_to_walls_and_to_each_other_are_reached() -> None:

@@ -175,7 +175,21 @@ def test_a_blocked_way_falls_back_to_the_narrow_detour() -> None:
     ys = [1.65, -1.65, 2.95, -2.95, 4.25, -4.25]  # footprints 0.1 m apart, to the walls
     centres = np.vstack([gate_centres, [[0.0, y] for y in ys]])
     assert mover.reroute(centres, np.concatenate([gate_radii, np.full(len(ys), 0.6)]))
-    assert np.abs(mover.chord.poses[:, 1]).max() < 0.2  # through the gap at y = 0
+    assert mover.route is not None and np.abs(mover.route[:, 1]).max() < 0.2  # through y = 0
+    assert np.abs(mover.chord.poses[:, 1]).max() < 0.2
+
+
+def test_with_no_way_round_the_chord_is_laid_straight_and_reroute_says_so() -> None:
+    """Blockers from wall to wall with no gap: no route exists; the chord is laid anew straight
+    to the goal (a new chord all the same) and ``reroute`` reports that it found none."""
+    mover, _, _ = gate(0.75)
+    ys = np.arange(-4.5, 4.51, 0.9)  # 0.5 m discs, overlapping, wall to wall
+    centres = np.stack([np.zeros(ys.size), ys], axis=1)
+    before = mover.chord
+    assert not mover.reroute(centres, np.full(ys.size, 0.5))
+    assert mover.chord is not before
+    assert mover.route is not None and mover.route.shape == (2, 2)
+    np.testing.assert_allclose(mover.chord.poses[:, 1], 0.0, atol=1e-12)
 
 
 def test_a_robot_held_in_a_corridor_gets_through_after_a_reroute() -> None:

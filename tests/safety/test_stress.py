@@ -1,9 +1,10 @@
 """Stress: generated scenes with deliberately aggressive settings never see a contact.
 
-The scenes are :mod:`qpcoord.scenario.stress`'s (checked here: with ``safety: off`` they have
-contacts). Contacts are counted by the metrics code from the executed trajectories, in
-continuous time. All 200 run with ``-m slow`` (and in ``benchmarks/stress.py``, which writes
-``results/bench/stress.md``); a representative slice of each family runs by default.
+The scenes are :mod:`qpcoord.scenario.stress`'s; the crowded ones have contacts with
+``safety: off`` (checked here, scene by scene). Contacts are counted by the metrics code from
+the executed trajectories, in continuous time. All 200 run with ``-m slow`` (and in
+``benchmarks/stress.py``, which writes ``results/bench/stress.md``); a representative slice of
+each family runs by default.
 """
 
 from __future__ import annotations
@@ -32,13 +33,20 @@ def test_no_contact_on_aggressive_scenes(family: str, robots: int, seed: int, up
     )
 
 
-def test_without_the_safety_layer_the_same_scenes_collide() -> None:
-    found = sum(
-        solve(aggressive(*scene, safety=False), update).metrics.collisions
-        for scene in DEFAULT
-        for update in ("force", "qp")
-    )
-    assert found > 0
+#: Stress scenes whose chords alone collide with either update (the crowded ones: the random
+#: family's rarely do).
+COLLIDING = (("circle", 6, 1), ("circle", 10, 9), ("corridor", 13, 7))
+
+
+@pytest.mark.parametrize(("family", "robots", "seed"), COLLIDING)
+@pytest.mark.parametrize("update", ["force", "qp"])
+def test_scenes_that_collide_without_the_safety_layer_do_not_with_it(
+    family: str, robots: int, seed: int, update: str
+) -> None:
+    raw = solve(aggressive(family, robots, seed, safety=False), update)
+    assert raw.metrics.collisions > 0, contacts(raw)
+    safe = solve(aggressive(family, robots, seed), update)
+    assert safe.metrics.collisions == 0 and safe.metrics.min_clearance_m >= 0.0, contacts(safe)
 
 
 @pytest.mark.slow
