@@ -24,11 +24,31 @@ if TYPE_CHECKING:
 #: How many chord snapshots and footprints a figure shows per robot.
 CHORDS_SHOWN = 4
 FOOTPRINTS_SHOWN = 8
+#: Up to this many robots a legend in a corner names them; more are named at their starts.
+LEGEND_ROBOTS = 6
+#: Path line styles, with the colours: a distinct pair for every robot up to 20 x 4.
+STYLES = ("-", "--", "-.", ":")
+#: The figure's width (in), and the bounds of its height: the world's aspect ratio between.
+FIGURE_WIDTH_IN = 7.5
+FIGURE_HEIGHT_IN = (3.5, 9.0)
 
 
 def _colours(n: int) -> list[tuple[float, float, float, float]]:
-    cmap = plt.get_cmap("tab10")
-    return [cmap(i % 10) for i in range(n)]
+    """Ten distinct colours up to ten robots (the paper's figures), twenty beyond."""
+    cmap = plt.get_cmap("tab10" if n <= 10 else "tab20")
+    return [cmap(i % cmap.N) for i in range(n)]
+
+
+def _style(i: int, n: int) -> str:
+    """Robot ``i``'s path style: solid until the colours repeat, then the next style."""
+    return STYLES[(i // (10 if n <= 10 else 20)) % len(STYLES)]
+
+
+def _figure_size(result: RunResult) -> tuple[float, float]:
+    """The figure's size from the world's aspect ratio: no half-blank figures."""
+    xmin, ymin, xmax, ymax = result.scenario.world.bounds
+    height = FIGURE_WIDTH_IN * (ymax - ymin) / max(xmax - xmin, 1e-9) + 1.0
+    return FIGURE_WIDTH_IN, float(np.clip(height, *FIGURE_HEIGHT_IN))
 
 
 def _draw_world(ax: Axes, result: RunResult) -> None:
@@ -60,9 +80,10 @@ def _pose_arrow(ax: Axes, pose: np.ndarray, radius: float, colour: object, fille
 
 
 def plot_paths(result: RunResult) -> Figure:
-    fig, ax = plt.subplots(figsize=(7.5, 7.0))
+    fig, ax = plt.subplots(figsize=_figure_size(result))
     _draw_world(ax, result)
-    colours = _colours(len(result.robot_names))
+    n = len(result.robot_names)
+    colours = _colours(n)
     n_snap = result.chords.shape[0]
     shown = np.unique(np.linspace(0, n_snap - 1, min(CHORDS_SHOWN, n_snap)).round().astype(int))
     T = result.times_s.shape[0]
@@ -76,7 +97,11 @@ def plot_paths(result: RunResult) -> Figure:
                     alpha=0.35 + 0.5 * rank / max(len(shown) - 1, 1))  # fmt: skip
         path = result.poses[:, i, :2]
         label = f"{spec.name} ({spec.model}, priority {spec.rank})"
-        ax.plot(path[:, 0], path[:, 1], lw=2.0, color=c, label=label)
+        ax.plot(path[:, 0], path[:, 1], lw=2.0, color=c, ls=_style(i, n), label=label)
+        if n > LEGEND_ROBOTS:
+            x, y = spec.start.base[:2]
+            ax.annotate(spec.name, (x, y), xytext=(x, y + 1.15 * radius), textcoords="data",
+                        ha="center", va="bottom", fontsize=6, color=c)  # fmt: skip
         for k in marks:
             ax.add_patch(Circle(tuple(path[k]), radius, fill=False, lw=0.6, color=c, alpha=0.6))
         _pose_arrow(ax, np.asarray(spec.start.base), radius, c, filled=False)
@@ -88,7 +113,8 @@ def plot_paths(result: RunResult) -> Figure:
         f"makespan {m.makespan_s:.1f} s",
         fontsize=9,
     )
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
+    if n <= LEGEND_ROBOTS:
+        ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
     ax.text(0.99, 0.01, "dashed: elastic chords at a few instants; hollow: start, filled: goal",
             transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="0.3")  # fmt: skip
     fig.tight_layout()
