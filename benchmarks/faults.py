@@ -24,7 +24,8 @@ outside loop through a whole run: its wall-clock time per call, median and p95, 
 the sampling time.
 
 Run: ``python benchmarks/faults.py [--scenes 12] [--workers 2]`` (``--quick``: two small
-scenes, 16 robots for the step timing, no file).
+scenes, 16 robots for the step timing, no file; ``--step-only``: the step timing alone, to
+``results/bench/faults-step.md``, on an otherwise idle machine).
 """
 
 from __future__ import annotations
@@ -132,7 +133,13 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="two small scenes, no file")
     parser.add_argument("--scenes", type=int, default=12, help="scenes of the stress set")
     parser.add_argument("--workers", type=int, default=1, help="processes, one run each")
+    parser.add_argument("--step-only", action="store_true", help="the step timing alone")
     args = parser.parse_args()
+    if args.step_only:
+        report = Report("faults", "Coordinator.step at 1x, alone", write=True, stem="faults-step")
+        step_table(report, 64, 2000)
+        report.close()
+        return
     if args.quick:
         sources = ["circle:4:1", "ng-cross-n8"]
         timed_robots, timed_steps = 16, 10
@@ -178,16 +185,21 @@ def main() -> None:
             spread = f"{statistics.median(rs):.2f} | {max(rs):.2f}" if rs else " | "
             report(f"| {level} | {update} | {len(rows)} | {touched} | {home} | {spread} |")
     report()
-    half = 0.5 * 1e3 * generated("random", timed_robots, 0).time.dt
+    step_table(report, timed_robots, timed_steps)
+    report.close()
+
+
+def step_table(report: Report, robots: int, steps: int) -> None:
+    """The table of ``Coordinator.step``'s time, all Xavier and a mixed fleet."""
+    half = 0.5 * 1e3 * generated("random", robots, 0).time.dt
     report("| Coordinator.step, qp, 1x | robots | steps | median ms | p95 ms "
            "| half the sampling time ms |")  # fmt: skip
     report("|---|---|---|---|---|---|")
     for model in ("xavier", None):
-        times = step_times(timed_robots, model, timed_steps)
-        report(f"| random, {model or 'mixed'} | {timed_robots} | {len(times)} "
+        times = step_times(robots, model, steps)
+        report(f"| random, {model or 'mixed'} | {robots} | {len(times)} "
                f"| {statistics.median(times):.2f} | {float(np.percentile(times, 95)):.2f} "
                f"| {half:.0f} |")  # fmt: skip
-    report.close()
 
 
 if __name__ == "__main__":

@@ -20,6 +20,10 @@ class ScenarioError(QpcoordError):
         self.reason = reason
         super().__init__(f"{source}: {field}: {reason}" if field else f"{source}: {reason}")
 
+    def __reduce__(self) -> tuple[type[ScenarioError], tuple[str, str, str]]:
+        """Pickled with its three parts (a worker process hands it back whole)."""
+        return (type(self), (self.source, self.field, self.reason))
+
 
 class RunTimeout(QpcoordError):
     """A run that did not finish within its wall-clock budget."""

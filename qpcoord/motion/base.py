@@ -225,4 +225,3 @@ class UnicycleDrive:
             v_mps=v,
             omega_radps=w,
         )
-
