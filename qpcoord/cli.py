@@ -114,7 +114,8 @@ def _validate(files: Sequence[str]) -> int:
 def _run(files: list[str], out: str, updates: list[str] | None, plot: bool, animate: bool) -> int:
     from qpcoord.batch.batch import collect_files, run_batch
 
-    outcome = run_batch(collect_files(files), out, updates, plot=plot, animate=animate)
+    outcome = run_batch(collect_files(files), out, updates, plot=plot, animate=animate,
+                        each_run=True)  # fmt: skip
     return outcome.exit_code
 
 

@@ -61,6 +61,8 @@ class Task:
     plot: bool = True
     animate: bool = False
     timeout_s: float | None = None
+    #: Show the run's own progress on the terminal (simulated time, robots home, elapsed).
+    progress: bool = False
 
     @property
     def folder(self) -> Path:
@@ -85,11 +87,29 @@ def _error_row(scenario: str, update: str, message: str) -> dict[str, Any]:
     return {"scenario": scenario, "update": update, "success": False, "error": message}
 
 
+def run_progress(task: Task) -> Callable[[float, int, int], None]:
+    """A line on the terminal, rewritten as the run goes: its simulated time of the limit,
+    robots home, time elapsed."""
+    start, limit = time.perf_counter(), task.scenario.time.limit
+    what = f"{task.scenario.name} [{task.update}]"
+
+    def show(t_s: float, home: int, robots: int) -> None:
+        elapsed = time.perf_counter() - start
+        sys.stderr.write(f"\r{what}: t = {t_s:.0f} of {limit:.0f} s, {home}/{robots} home, "
+                         f"{elapsed:.0f} s ")  # fmt: skip
+        sys.stderr.flush()
+
+    return show
+
+
 def run_task(task: Task) -> TaskOutcome:
     """Solve one task and write its folder; errors become an error outcome, never an exception."""
     name = task.scenario.name
     try:
-        result = solve(task.scenario, task.update, timeout_s=task.timeout_s)
+        progress = run_progress(task) if task.progress else None
+        result = solve(task.scenario, task.update, timeout_s=task.timeout_s, progress=progress)
+        if progress is not None:
+            sys.stderr.write("\n")
         save_run(result, task.out_dir, plot=task.plot, animate=task.animate)
     except UnsupportedError as err:
         return TaskOutcome(task, _error_row(name, task.update, str(err)), [], "invalid")
@@ -228,8 +248,11 @@ def run_batch(
     resume: bool = False,
     log: Callable[[str], None] = lambda line: print(line, file=sys.stderr),
     tty: bool | None = None,
+    each_run: bool = False,
 ) -> BatchOutcome:
-    """Solve every file with every update (default: each scenario's own) and write the tables."""
+    """Solve every file with every update (default: each scenario's own) and write the tables.
+    ``each_run``: on a terminal, show every run's own progress as it goes (``qpcoord solve``)."""
+    terminal = sys.stderr.isatty() if tty is None else tty
     out = Path(out_dir)
     outcome = BatchOutcome()
     tasks: list[Task] = []
@@ -250,7 +273,8 @@ def run_batch(
             continue
         names[scenario.name] = f
         for update in updates or [scenario.method.update]:
-            tasks.append(Task(str(f), scenario, update, str(out), plot, animate, timeout_s))
+            tasks.append(Task(str(f), scenario, update, str(out), plot, animate, timeout_s,
+                              progress=each_run and terminal))  # fmt: skip
 
     _remove_leftovers(out)
     to_run: list[Task] = []
@@ -269,7 +293,7 @@ def run_batch(
     if to_run:
         own = executor is None
         executor = executor or make_executor(1 if len(to_run) == 1 else None, None, None)
-        progress = Progress(len(to_run), log, sys.stderr.isatty() if tty is None else tty)
+        progress = Progress(len(to_run), log, terminal)
         reported: set[tuple[str, str]] = set()
         try:
             for result in executor.run(run_task, to_run, _crashed):

@@ -17,7 +17,8 @@ def test_eighteen_robots_are_each_drawn_apart_and_named_at_their_starts() -> Non
     fig = plot_paths(result)
     ax = fig.axes[0]
     assert ax.get_legend() is None  # nothing covers the world
-    names = {t.get_text(): t.xy for t in ax.texts if t.get_text() in result.robot_names}
+    names = {t.get_text(): t.xy for t in ax.texts  # type: ignore[attr-defined]
+             if t.get_text() in result.robot_names}  # fmt: skip
     assert set(names) == set(result.robot_names)
     for robot in s.robots:
         np.testing.assert_allclose(names[robot.name], robot.start.base[:2])
