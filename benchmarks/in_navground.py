@@ -11,11 +11,11 @@ Every scene is a navground experiment (YAML, one run), the same world for every 
 Agents: radius 0.25 m; ``Omni`` kinematics at 0.6 m/s, or ``2WDiff`` (0.8 m/s wheel speed, 0.4 m
 axis, backwards allowed at the same speed); a waypoint task with tolerance 0.15 m; ``Bounded``
 state estimation (range 6 m). navground's behaviours get ``optimal_speed`` at the top speed and a
-6 m horizon. Twice each: noise-free, and noisy -- ``Odometry`` state estimation updating the
-agents' own poses (speed noise of standard deviation ``ODOMETRY_STD`` along, across and in turn
-rate) and ``LimitAcceleration`` (1.5 m/s^2, 6 rad/s^2) on every behaviour; there qpcoord declares
-``position_uncertainty`` (``DECLARED_POSITION_M``, about three standard deviations of the drift
-at the time limit) and the same acceleration bounds.
+6 m horizon. Twice each: as navground's agents are (commands executed at once), and with
+``LimitAcceleration`` (1.5 m/s^2, 6 rad/s^2) on every behaviour, qpcoord declaring the same
+bounds. (navground's ``Odometry`` estimates an agent's own pose in a frame that starts at the
+origin, not the world's, so no behaviour can use it with world-frame targets: the pose-noise
+variant is left out.)
 
 Counted from navground's records: collision events (``record_collisions``), agents whose task is
 done, and the time at which the last one was done (the run stops when every agent is idle).
@@ -49,8 +49,6 @@ RANGE_M = 6.0
 DT_S = 0.1
 OMNI = {"type": "Omni", "max_speed": 0.6}
 WHEELS = {"type": "2WDiff", "max_speed": 0.8, "wheel_axis": 0.4, "max_backward_speed": 0.8}
-ODOMETRY_STD = 0.02
-DECLARED_POSITION_M = 0.12
 ACCELERATION = {"max_acceleration": 1.5, "max_angular_acceleration": 6.0}
 LIMIT_S = 90.0
 
@@ -114,17 +112,13 @@ def experiment(scene: str, n: int, seed: int, drive: str, behavior: str, noisy: 
     if behavior == "qpcoord":
         b: dict[str, Any] = {"type": "qpcoord"}
         if noisy:
-            b |= {"position_uncertainty": DECLARED_POSITION_M, **ACCELERATION}
+            b |= ACCELERATION
     else:
         speed = OMNI["max_speed"] if drive == "Omni" else WHEELS["max_speed"]
         b = {"type": behavior, "optimal_speed": speed, "horizon": RANGE_M, "safety_margin": 0.0}
     if noisy:
         b["modulations"] = [{"type": "LimitAcceleration", **ACCELERATION}]
     estimations: list[dict[str, Any]] = [{"type": "Bounded", "range": RANGE_M}]
-    if noisy:
-        std = {f"{k}_speed_std_dev": ODOMETRY_STD
-               for k in ("longitudinal", "transversal", "angular")}  # fmt: skip
-        estimations.append({"type": "Odometry", "update_ego_state": True, **std})
     groups = [{
         "type": "agent", "number": 1, "radius": RADIUS_M, "control_period": DT_S,
         "position": list(start), "orientation": heading,
@@ -144,11 +138,12 @@ def experiment(scene: str, n: int, seed: int, drive: str, behavior: str, noisy: 
 Job = tuple[str, int, int, str, str, bool]
 
 
-def run(job: Job) -> tuple[Job, dict[str, float]]:
+def run(job: Job) -> tuple[Job, dict[str, Any]]:
     """One experiment in navground's simulator: its own collision and task records."""
     from navground import sim
 
     import qpcoord.adapters.navground  # noqa: F401  (registers the behaviour, as the plugin does)
+    from qpcoord import QpcoordError
 
     exp = sim.load_experiment(experiment(*job))
     assert exp is not None, "navground did not load the experiment"
@@ -163,7 +158,10 @@ def run(job: Job) -> tuple[Job, dict[str, float]]:
 
     exp.scenario.add_init(lambda world, seed: world.set_termination_condition(all_done))
     start = time.perf_counter()
-    exp.run()
+    try:
+        exp.run()
+    except QpcoordError as error:  # a world qpcoord refuses: reported, not fatal
+        return job, {"error": str(error)}
     wall = time.perf_counter() - start
     record = exp.runs[exp.run_index if exp.run_index in exp.runs else next(iter(exp.runs))]
     world = record.world
@@ -197,24 +195,29 @@ def main() -> None:
                     "navground's records", write=not args.quick)  # fmt: skip
     with ProcessPoolExecutor(args.workers) as pool:
         results = dict(pool.map(run, jobs))
-    report("| scene | agents | seed | drive | noise | behaviour | collision events | pairs "
-           "| tasks done | time s | ms per step |")  # fmt: skip
+    report("| scene | agents | seed | drive | acceleration bound | behaviour | collision events "
+           "| pairs | tasks done | time s | ms per step |")  # fmt: skip
     report("|---|---|---|---|---|---|---|---|---|---|---|")
     summary: dict[bool, list[tuple[bool, bool, float]]] = {False: [], True: []}
     for s, n, seed, d, noisy in cases:
         best = math.inf
         for b in BEHAVIORS:
             r = results[(s, n, seed, d, b, noisy)]
-            report(f"| {s} | {n} | {seed} | {d} | {'yes' if noisy else 'no'} | {b} "
+            if "error" in r:
+                report(f"| {s} | {n} | {seed} | {d} | {'limited' if noisy else 'none'} | {b} "
+                       f"| error: {r['error']} | | | | |")  # fmt: skip
+                continue
+            report(f"| {s} | {n} | {seed} | {d} | {'limited' if noisy else 'none'} | {b} "
                    f"| {r['collisions']} | {r['pairs']} | {r['done']}/{r['agents']} "
                    f"| {r['time']:.1f} | {r['ms']:.2f} |")  # fmt: skip
             if b != "qpcoord" and r["collisions"] == 0 and r["done"] == r["agents"]:
                 best = min(best, r["time"])
         q = results[(s, n, seed, d, "qpcoord", noisy)]
-        clean = q["collisions"] == 0 and q["done"] == q["agents"]
-        summary[noisy].append((clean, math.isfinite(best), q["time"] / best))
+        clean = "error" not in q and q["collisions"] == 0 and q["done"] == q["agents"]
+        ratio = q["time"] / best if clean else math.nan
+        summary[noisy].append((clean, math.isfinite(best), ratio))
     report()
-    report("| noise | worlds | qpcoord: no collision, all done | a peer: the same "
+    report("| acceleration bound | worlds | qpcoord: no collision, all done | a peer: the same "
            "| qpcoord within 1.2x of the best such peer | median ratio | worst |")  # fmt: skip
     report("|---|---|---|---|---|---|---|")
     for noisy, rows in summary.items():
@@ -224,7 +227,7 @@ def main() -> None:
         peers = sum(peer for _, peer, _ in rows)
         within = sum(ratio <= 1.2 for ratio in ratios)
         spread = f"{np.median(ratios):.2f} | {max(ratios):.2f}" if ratios else " | "
-        report(f"| {'yes' if noisy else 'no'} | {len(rows)} | {sum(c for c, _, _ in rows)} "
+        report(f"| {'limited' if noisy else 'none'} | {len(rows)} | {sum(c for c, _, _ in rows)} "
                f"| {peers} | {within} of {peers} | {spread} |")  # fmt: skip
     report.close()
 
