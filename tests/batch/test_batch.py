@@ -131,9 +131,9 @@ def _patch_solve(monkeypatch: pytest.MonkeyPatch, before: Callable[[str], float 
     """
     original = simulate.solve
 
-    def patched(scenario, update=None, *, timeout_s=None):  # type: ignore[no-untyped-def]
+    def patched(scenario, update=None, *, timeout_s=None, **kwargs):  # type: ignore[no-untyped-def]
         timeout_s = before(scenario.name) or timeout_s
-        return original(scenario, update, timeout_s=timeout_s)
+        return original(scenario, update, timeout_s=timeout_s, **kwargs)
 
     monkeypatch.setattr("qpcoord.batch.batch.solve", patched)
 
