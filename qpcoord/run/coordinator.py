@@ -58,6 +58,9 @@ class Track:
     received_s: float
     sent: Command | None = None
     sent_s: float = 0.0
+    #: The velocity state to place a robot with that has a new agent (a new goal) and so no
+    #: command of its own to take its observation as the outcome of.
+    moving: BaseState | None = None
     history: list[Sent] = field(default_factory=list)
     estimate: Estimate = EXACT
     #: Home under uncertain estimates: it holds still rather than chase the noise.
@@ -181,6 +184,11 @@ class Coordinator:
         fresh.place(agent.state, sample.joints)
         fresh.index = agent.index
         self.agents[k] = fresh
+        track = self._tracks.get(name)
+        if track is not None and track.sent is not None:
+            # The new agent sent nothing yet: it is placed where it is observed next, moving
+            # as the old one's last setpoint had it.
+            track.moving, track.sent = track.sent.state, None
 
     def add_robot(self, spec: Robot, observation: Observation) -> None:
         """A robot joins where ``observation`` finds it (``spec.start`` is taken from it)."""
@@ -224,6 +232,11 @@ class Coordinator:
         """How uncertain every robot's present estimate is (what the safety layer grows by)."""
         return {a.name: self._tracks[a.name].estimate if a.name in self._tracks else EXACT
                 for a in self.agents}  # fmt: skip
+
+    @property
+    def time_s(self) -> float | None:
+        """The time of the last observation, ``None`` before the first."""
+        return self._t_s if self._tracks else None
 
     @property
     def done(self) -> bool:
@@ -273,12 +286,15 @@ class Coordinator:
             command = observed_command(track.sent, now.pose, now.joints)
             agent.apply(command, track.sent_s, self.dt_s)
             return
-        # Not sent a setpoint yet: at rest, or at its measured velocity (a unicycle's along
-        # its heading).
+        # Not sent a setpoint yet: at rest, at its old agent's velocity (a new goal), or at its
+        # measured velocity (a unicycle's along its heading).
         obs = track.observation
         x, y, th = now.pose
         state = BaseState(x, y, th, omega_radps=obs.omega_radps or 0.0)
-        if obs.vx_mps is not None or obs.vy_mps is not None:
+        if track.moving is not None:
+            state = replace(track.moving, x_m=x, y_m=y, theta_rad=th)
+            track.moving = None
+        elif obs.vx_mps is not None or obs.vy_mps is not None:
             vel = (obs.vx_mps or 0.0, obs.vy_mps or 0.0)
             if _unicycle(agent):
                 v = vel[0] * float(np.cos(th)) + vel[1] * float(np.sin(th))

@@ -114,8 +114,10 @@ class OutsidePlant:
 
 
 def drive(coordinator: Coordinator, plant: OutsidePlant, limit_s: float) -> Iterator[float]:
-    """The outside loop: observe, step, execute, until every robot settled or ``limit_s``."""
-    dt, t = coordinator.dt_s, 0.0
+    """The outside loop: observe, step, execute, until every robot settled or ``limit_s``
+    (from where an earlier loop left off)."""
+    dt = coordinator.dt_s
+    t = 0.0 if coordinator.time_s is None else round(coordinator.time_s + dt, 9)
     while t < limit_s:
         setpoints = coordinator.step(t, plant.observe(t))
         if coordinator.done:
@@ -171,8 +173,9 @@ def test_setpoints_carry_each_drive_s_fields() -> None:
     coordinator = Coordinator(scenario, "force")
     plant = OutsidePlant(scenario)
     setpoints: dict[str, Setpoint] = {}
-    for _ in zip(range(5), drive(coordinator, plant, 10.0), strict=False):
-        setpoints = coordinator.decide(coordinator._t_s)
+    for k in range(6):
+        setpoints = coordinator.step(0.1 * k, plant.observe(0.1 * k))
+        plant.execute(setpoints, 0.1)
     kinds = {r.name: r.robot_model() for r in scenario.robots}
     for name, sp in setpoints.items():
         if kinds[name].drive.is_nonholonomic:
@@ -233,9 +236,11 @@ def test_a_robot_missing_from_a_call_keeps_its_last_observation_aged() -> None:
         pass
     before = coordinator.poses()["a"]
     first = coordinator.estimates()["a"].position_m
-    setpoints = coordinator.step(1.1, {})
+    t = coordinator.time_s
+    assert t is not None
+    setpoints = coordinator.step(round(t + 0.1, 9), {})
     plant.execute(setpoints, 0.1)
-    coordinator.step(1.2, {})
+    coordinator.step(round(t + 0.2, 9), {})
     after = coordinator.poses()["a"]
     assert after[0] > before[0]  # carried forward by the setpoints it was sent
     assert coordinator.estimates()["a"].position_m > first
@@ -296,6 +301,23 @@ def test_robots_join_leave_and_take_new_goals_online() -> None:
     coordinator.step(t, {"a": Observation(*plant.poses["a"])})
     assert coordinator.result().poses.shape[1] == 1
     assert t > 2.0
+
+
+@pytest.mark.parametrize("figure", ["fig10_task_consistent.yaml", "fig11_parts.yaml"])
+def test_a_manipulator_takes_a_new_goal_while_it_moves(figure: str) -> None:
+    scenario = load_scenario(PAPER / figure)
+    coordinator = Coordinator(scenario, "qp")
+    plant = OutsidePlant(scenario)
+    for _ in zip(range(20), drive(coordinator, plant, 10.0), strict=False):
+        pass
+    name = next(r.name for r in scenario.robots if r.start.arm is not None)
+    x, y, _ = coordinator.poses()[name]
+    speed = np.hypot(*coordinator._agent(name).state.vel_mps)
+    coordinator.set_goal(name, [x + 1.0, y, 0.0])
+    for _ in zip(range(5), drive(coordinator, plant, 10.0), strict=False):
+        pass
+    assert speed > 0.0 and np.hypot(*coordinator._agent(name).state.vel_mps) > 0.0
+    assert coordinator.scenario.robots[[r.name for r in scenario.robots].index(name)].goal.arm
 
 
 def test_solve_takes_a_faulty_plant_and_measures_its_true_states() -> None:
