@@ -34,8 +34,8 @@ def test_no_contact_on_aggressive_scenes(family: str, robots: int, seed: int, up
 
 
 #: Stress scenes whose chords alone collide with either update (the crowded ones: the random
-#: family's rarely do).
-COLLIDING = (("circle", 6, 1), ("circle", 10, 9), ("corridor", 13, 7))
+#: family's rarely do; the 13-robot corridor of seed 7 does too, in the slow set's time).
+COLLIDING = (("circle", 6, 1), ("circle", 10, 9))
 
 
 @pytest.mark.parametrize(("family", "robots", "seed"), COLLIDING)
