@@ -21,7 +21,7 @@ closing speed ``V`` (times ``reach_factor``, so the pattern changes seldom).
   still must not hit it. Who yields follows priority: ``w_i = ratio^k`` with ``k`` the number of
   priority levels below robot ``i`` (capped), so the lower robot carries a pair's barrier unless
   it cannot. The levels are counted over the whole scene, so above the lowest ``cap`` levels
-  robots weigh the same and share a pair's correction (a known limitation, README).
+  robots weigh the same and share a pair's correction (docs/limitations.md).
 * **Infeasible means brake.** A QP without solution (or whose solution misses a row) is solved
   again with slack on the barrier rows and every robot of the component aiming to brake as hard
   as it always can; if even that fails, they brake. Counted per robot in ``infeasible``.

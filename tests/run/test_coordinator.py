@@ -74,7 +74,7 @@ def test_basic_modification_does_not_resume_motion() -> None:
 
 
 def test_static_obstacles_are_avoided() -> None:
-    # The goal lies beyond d_r of the box (README, "Known limitations").
+    # The goal lies beyond d_r of the box (docs/limitations.md).
     data = scenario_dict(
         name="obstacles",
         world={
@@ -117,7 +117,7 @@ def test_equal_priorities_are_treated_alike_whatever_their_order() -> None:
     )
     assert forward.metrics.collisions == 0
     # The chord updates keep the swap's point symmetry; a deadlock detour picks its side in
-    # world coordinates (README, "Known limitations"), so that claim is the rule-free method's.
+    # world coordinates (docs/limitations.md), so that claim is the rule-free method's.
     rule_free = scenario_dict(name="swap", robots=robots, method={"deadlock_window": 0})
     symmetric = solve(parse_scenario(rule_free))
     left, right = symmetric.trajectory("left")[:, :2], symmetric.trajectory("right")[:, :2]

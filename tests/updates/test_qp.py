@@ -415,7 +415,7 @@ def test_every_catalog_robot_around_static_obstacles(update: str) -> None:
 
     Every obstacle leaves room on the side it pushes the chord to (a gap narrower than about
     2 d_r between an obstacle and a wall is a potential-field trap for both updates), and every
-    goal lies beyond d_r of walls and obstacles (README, "Known limitations").
+    goal lies beyond d_r of walls and obstacles (docs/limitations.md).
     """
     lanes = [
         ("x", "xavier", 2.7),
