@@ -1,4 +1,5 @@
-"""The ``qpcoord`` command line: ``validate``, ``schema``, ``solve`` and ``batch``.
+"""The ``qpcoord`` command line: ``validate``, ``schema``, ``solve``, ``batch``, ``generate``
+and ``view``.
 
 Exit codes: 0 ran, 2 invalid input (one line naming file, field and reason), 1 internal failure.
 """
@@ -46,6 +47,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out", help="output folder (default: out)")
     p.add_argument("--plot", action="store_true", help="write paths.png")
     p.add_argument("--animate", action="store_true", help="write motion.gif")
+    p.add_argument("--html", action="store_true", help="write view.html, the run's page")
 
     p = sub.add_parser("generate", help="write generated scenario files of a family")
     p.add_argument("family", choices=FAMILIES)
@@ -63,6 +65,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--update", type=_updates, help="comma-separated updates, e.g. force,qp")
     p.add_argument("--animate", action="store_true", help="also write motion.gif per run")
+    p.add_argument("--html", action="store_true", help="also write view.html per run")
     p.add_argument("--workers", type=_positive_int, help="local worker processes (default: cores)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", metavar="ADDRESS", help="submit to this Dask scheduler")
@@ -73,6 +76,10 @@ def _parser() -> argparse.ArgumentParser:
         "--timeout", type=_positive_float, metavar="S", help="wall-clock limit per run (s)"
     )
     p.add_argument("--resume", action="store_true", help="skip runs OUT already holds complete")
+
+    p = sub.add_parser("view", help="write a run folder's page: one self-contained HTML file")
+    p.add_argument("run_dir", metavar="RUN_DIR", help="a run folder, OUT/<scenario>/<update>")
+    p.add_argument("--out", metavar="FILE.html", help="where (default: RUN_DIR/view.html)")
     return parser
 
 
@@ -111,11 +118,12 @@ def _validate(files: Sequence[str]) -> int:
     return code
 
 
-def _run(files: list[str], out: str, updates: list[str] | None, plot: bool, animate: bool) -> int:
+def _run(args: argparse.Namespace) -> int:
     from qpcoord.batch.batch import collect_files, run_batch
 
-    outcome = run_batch(collect_files(files), out, updates, plot=plot, animate=animate,
-                        each_run=True)  # fmt: skip
+    updates = [args.update] if args.update else None
+    outcome = run_batch(collect_files(args.files), args.out, updates, plot=args.plot,
+                        animate=args.animate, html=args.html, each_run=True)  # fmt: skip
     return outcome.exit_code
 
 
@@ -126,7 +134,7 @@ def _batch(args: argparse.Namespace) -> int:
     executor = make_executor(args.workers, args.scheduler, args.dask_local)
     try:
         outcome = run_batch(
-            files, args.out, args.update, animate=args.animate, executor=executor,
+            files, args.out, args.update, animate=args.animate, html=args.html, executor=executor,
             timeout_s=args.timeout, resume=args.resume,
         )  # fmt: skip
     finally:
@@ -158,8 +166,12 @@ def _main(args: argparse.Namespace) -> int:
             print(json.dumps(Scenario.model_json_schema(), indent=2))
             return EXIT_OK
         if args.command == "solve":
-            updates = [args.update] if args.update else None
-            return _run(args.files, args.out, updates, args.plot, args.animate)
+            return _run(args)
+        if args.command == "view":
+            from qpcoord.output.viewer import write_view
+
+            print(write_view(args.run_dir, args.out))
+            return EXIT_OK
         if args.command == "batch":
             return _batch(args)
         if args.command == "generate":

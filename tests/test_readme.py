@@ -62,7 +62,9 @@ def test_quoted_benchmark_figures_stand_in_their_outputs() -> None:
     """Every citation lists numbers that stand in its benchmark's output as numbers of their
     own, token by token, in the README and in every page of docs/."""
     cited = {page.name: CITATION.findall(page.read_text()) for page in PAGES}
-    assert cited["README.md"] and cited["benchmarks.md"], "a page that quotes benchmarks quotes none"
+    assert cited["README.md"] and cited["benchmarks.md"], (
+        "a page that quotes benchmarks quotes none"
+    )
     for page, citations in cited.items():
         for name, numbers in citations:
             found = numbers_in((ROOT / "results" / "bench" / name).read_text())

@@ -61,6 +61,8 @@ class Task:
     plot: bool = True
     animate: bool = False
     timeout_s: float | None = None
+    #: Also write the run's page (``view.html``, :mod:`qpcoord.output.viewer`).
+    html: bool = False
     #: Show the run's own progress on the terminal (simulated time, robots home, elapsed).
     progress: bool = False
 
@@ -110,7 +112,7 @@ def run_task(task: Task) -> TaskOutcome:
         result = solve(task.scenario, task.update, timeout_s=task.timeout_s, progress=progress)
         if progress is not None:
             sys.stderr.write("\n")
-        save_run(result, task.out_dir, plot=task.plot, animate=task.animate)
+        save_run(result, task.out_dir, plot=task.plot, animate=task.animate, html=task.html)
     except UnsupportedError as err:
         return TaskOutcome(task, _error_row(name, task.update, str(err)), [], "invalid")
     except RunTimeout as err:
@@ -243,6 +245,7 @@ def run_batch(
     *,
     plot: bool = True,
     animate: bool = False,
+    html: bool = False,
     executor: Executor | None = None,
     timeout_s: float | None = None,
     resume: bool = False,
@@ -274,7 +277,7 @@ def run_batch(
         names[scenario.name] = f
         for update in updates or [scenario.method.update]:
             tasks.append(Task(str(f), scenario, update, str(out), plot, animate, timeout_s,
-                              progress=each_run and terminal))  # fmt: skip
+                              html=html, progress=each_run and terminal))  # fmt: skip
 
     _remove_leftovers(out)
     to_run: list[Task] = []

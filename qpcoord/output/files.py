@@ -24,34 +24,58 @@ from qpcoord.geometry import Array
 from qpcoord.results.run import ROBOT_COLUMNS, RUN_COLUMNS, RunResult, run_key
 
 
+def run_arrays(result: RunResult) -> dict[str, Array]:
+    """What ``trajectory.npz`` holds: samples, chord snapshots, times, the layer's events."""
+    arrays: dict[str, Array] = {
+        "time_s": result.times_s,
+        "poses": result.poses,
+        "chord_time_s": result.chord_times_s,
+        "chords": result.chords,
+        "cycle_ms": result.cycle_ms,
+        "safety_ms": result.safety_ms,
+        "robots": np.array(result.robot_names),
+        **{f"arm_joints_{name}": q for name, q in result.arm_joints.items()},
+        **{f"planned_{name}": q for name, q in result.planned_configurations.items()},
+    }
+    if result.safety_events is not None:
+        arrays["safety_events"] = result.safety_events
+    return arrays
+
+
+def run_summary(result: RunResult) -> dict[str, Any]:
+    """What ``summary.json`` holds: the run's key, its table rows and its scenario."""
+    summary = {
+        "key": run_key(result.scenario, result.update),
+        "run": result.run_row(),
+        "robots": result.robot_rows(),
+        "scenario": result.scenario.model_dump(),
+    }
+    return dict(_jsonable(summary))
+
+
 def save_run(
-    result: RunResult, out_dir: str | Path, *, plot: bool = True, animate: bool = False
+    result: RunResult,
+    out_dir: str | Path,
+    *,
+    plot: bool = True,
+    animate: bool = False,
+    html: bool = False,
 ) -> Path:
-    """Write ``<out_dir>/<scenario>/<update>/`` atomically and return that folder."""
+    """Write ``<out_dir>/<scenario>/<update>/`` atomically and return that folder (``html``:
+    with ``view.html``, the run's page of :mod:`qpcoord.output.viewer`)."""
     final = Path(out_dir) / result.scenario.name / result.update
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = _temporary(final.parent, result.update)
     tmp.mkdir()
     try:
-        arrays: dict[str, Array] = {
-            "time_s": result.times_s,
-            "poses": result.poses,
-            "chord_time_s": result.chord_times_s,
-            "chords": result.chords,
-            "cycle_ms": result.cycle_ms,
-            "safety_ms": result.safety_ms,
-            "robots": np.array(result.robot_names),
-            **{f"arm_joints_{name}": q for name, q in result.arm_joints.items()},
-            **{f"planned_{name}": q for name, q in result.planned_configurations.items()},
-        }
+        arrays = run_arrays(result)
         np.savez_compressed(tmp / "trajectory.npz", allow_pickle=False, **arrays)
-        summary = {
-            "key": run_key(result.scenario, result.update),
-            "run": result.run_row(),
-            "robots": result.robot_rows(),
-            "scenario": result.scenario.model_dump(),
-        }
-        (tmp / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
+        summary = run_summary(result)
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        if html:
+            from qpcoord.output.viewer import view_html
+
+            (tmp / "view.html").write_text(view_html(summary, arrays), encoding="utf-8")
         if plot:
             import matplotlib.pyplot as plt
 

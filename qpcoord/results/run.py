@@ -61,6 +61,10 @@ class RunResult:
             ``safety: off``).
         margin_recoveries: per robot, sampling times the shield steered it out from inside a
             margin (``None`` with ``safety: off``).
+        safety_events: (T, R) what the safety layer did to each robot in the sampling time that
+            ended at each sample: 0 nothing, 1 its command changed, 2 braked by the shield,
+            3 steered out of a margin (``qpcoord.run.recorder.SAFETY_*``; ``None`` with
+            ``safety: off``).
         safety_ms: (T-1,) the safety layer's compute time per sampling time (empty if off).
         ee_line_failures: way-pose updates whose end-effector line could not be held within
             the limits (the way pose kept where it was, on the line).
@@ -86,6 +90,7 @@ class RunResult:
     safety_infeasible: Array | None = None
     safety_brakes: Array | None = None
     margin_recoveries: Array | None = None
+    safety_events: Array | None = None
     safety_ms: Array = field(default_factory=lambda: np.zeros(0))
     deadlocks_resolved: Array | None = None
     planner_obstacles_dropped: int = 0

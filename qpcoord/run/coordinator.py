@@ -305,7 +305,7 @@ class Coordinator:
         agent.place(state, now.joints)
 
     def _after_motion(self, t_s: float, truth: Sequence[Sample] | None) -> None:
-        self._recorder.record(t_s, truth)
+        self._recorder.record(t_s, truth, None if self.safety is None else self.safety.stats)
         if self._steps == 0:
             self._recorder.snapshot(t_s)
             return

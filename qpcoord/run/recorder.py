@@ -10,12 +10,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numpy.typing import NDArray
 
 from qpcoord.agents.protocol import Agent, Sample
 from qpcoord.geometry import Array
 from qpcoord.results.metrics import Geometry, evaluate
 from qpcoord.results.run import RunResult
-from qpcoord.safety.filter import SafetyFilter
+from qpcoord.safety.filter import SafetyFilter, SafetyStats
 from qpcoord.scenario.schema import Scenario
 from qpcoord.world.static import StaticWorld
 
@@ -32,6 +33,12 @@ class RunCounts:
     shortcuts: int = 0
 
 
+#: What the safety layer did to a robot in a sampling time (``RunResult.safety_events``), in
+#: rising precedence: nothing, its command changed by the QP, braked by the shield, steered out
+#: from inside a margin.
+SAFETY_NONE, SAFETY_CHANGED, SAFETY_BRAKED, SAFETY_RECOVERED = 0, 1, 2, 3
+
+
 @dataclass
 class Recorder:
     """Samples of every robot, in scenario order."""
@@ -44,10 +51,15 @@ class Recorder:
     snap_times: list[float] = field(default_factory=list)
     snaps: list[Array] = field(default_factory=list)
     cycle_ms: list[float] = field(default_factory=list)
+    events: list[Array] = field(default_factory=list)
+    _acted: NDArray[np.int64] | None = None
 
-    def record(self, t_s: float, truth: Sequence[Sample] | None = None) -> None:
+    def record(self, t_s: float, truth: Sequence[Sample] | None = None,
+               safety: SafetyStats | None = None) -> None:  # fmt: skip
         """Every robot's sample at ``t_s``; ``truth``: the true poses and joints where a
-        simulator knows them (the plans stay the agents')."""
+        simulator knows them (the plans stay the agents'); ``safety``: the layer's counters,
+        whose growth since the last sample is what it did in the step that ended here."""
+        self.events.append(self._safety_events(safety))
         samples = [a.sample() for a in self.agents]
         if truth is not None:
             samples = [
@@ -60,6 +72,17 @@ class Recorder:
             if s.joints is not None and s.planned is not None:
                 self.joints.setdefault(a.name, []).append(s.joints)
                 self.planned.setdefault(a.name, []).append(s.planned)
+
+    def _safety_events(self, stats: SafetyStats | None) -> Array:
+        """Per robot, the ``SAFETY_*`` code of the step that ended at this sample (nothing at
+        the first sample, and with the layer off)."""
+        if stats is None:
+            return np.zeros(len(self.agents), np.int8)
+        acted = np.stack([stats.active, stats.braking, stats.recoveries]).astype(np.int64)
+        grew = acted > (acted if self._acted is None else self._acted)
+        self._acted = acted
+        codes = np.array([SAFETY_CHANGED, SAFETY_BRAKED, SAFETY_RECOVERED], np.int8)[:, None]
+        return np.asarray(np.max(np.where(grew, codes, SAFETY_NONE), axis=0), np.int8)
 
     def snapshot(self, t_s: float) -> None:
         self.snap_times.append(t_s)
@@ -143,6 +166,7 @@ class Recorder:
             safety_infeasible=None if safety is None else safety.stats.infeasible.copy(),
             safety_brakes=None if safety is None else safety.stats.braking.copy(),
             margin_recoveries=None if safety is None else safety.stats.recoveries.copy(),
+            safety_events=None if safety is None else np.stack(self.events),
             safety_ms=np.zeros(0) if safety is None else np.asarray(safety.stats.filter_ms),
             deadlocks_resolved=deadlocks_resolved,
             planner_obstacles_dropped=counts.planner_obstacles_dropped,
