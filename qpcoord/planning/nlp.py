@@ -276,6 +276,92 @@ class _Nlp:
 
 
 @dataclass
+class _Symbols:
+    """A level NLP's CasADi symbols. Stage ``k``: every base's (x, y, theta, v_prev,
+    omega_prev) ``S[k]``, then (k < N) its (v, omega) ``U[k]``, then (k >= 1, soft) its slack
+    ``L[k]``; the parameters: the start, the references, the goal heading with its weight
+    switch, the disc and edge slots and every clearance's margin (:meth:`LevelPlanner.margins`)."""
+
+    S: list[Any]
+    U: list[Any]
+    L: list[Any]
+    x0: Any
+    u0: Any
+    ref: list[Any]
+    heading: Any
+    obs: list[Any]
+    obs_r: Any
+    edges: list[Any]
+    disc_m: Any
+    edge_m: Any
+    pair_m: Any
+
+    @classmethod
+    def of(cls, knots: int, slots: int, edge_slots: int, robots: int) -> _Symbols:
+        N, K, E, R = knots, slots, edge_slots, robots
+        return cls(
+            S=[ca.SX.sym(f"S{k}", STATE, R) for k in range(N + 1)],
+            U=[ca.SX.sym(f"U{k}", CONTROLS, R) for k in range(N)],
+            L=[ca.SX.sym(f"L{k}", 1, R) for k in range(N + 1)],  # L[0] unused
+            x0=ca.SX.sym("x0", 3, R),
+            u0=ca.SX.sym("u0", 2, R),
+            ref=[ca.SX.sym(f"ref{i}", 2, N + 1) for i in range(R)],
+            heading=ca.SX.sym("heading", 2, R),
+            obs=[ca.SX.sym(f"obs{k}", 2, N + 1) for k in range(K)],
+            obs_r=ca.SX.sym("obs_r", K),
+            edges=[ca.SX.sym(f"edge{e}", 4) for e in range(E)],  # a_x, a_y, b_x, b_y
+            disc_m=ca.SX.sym("disc_m", R, K),
+            edge_m=ca.SX.sym("edge_m", R, E),
+            pair_m=ca.SX.sym("pair_m", R, R),
+        )
+
+    def variables(self, *, soft: bool) -> tuple[Any, list[tuple[Any, int, int]]]:
+        """The stacked stages ``w`` (each stage's states, controls, slacks) and the key
+        (group, knot, position) of each of its entries."""
+        R, N = self.x0.shape[1], len(self.U)
+        stages: list[Any] = []
+        keys: list[tuple[Any, int, int]] = []
+        for k in range(N + 1):
+            stages.append(ca.vec(self.S[k]))
+            keys += [(("S", i), k, pos) for i in range(R) for pos in range(STATE)]
+            if k < N:
+                stages.append(ca.vec(self.U[k]))
+                keys += [(("U", i), k, pos) for i in range(R) for pos in range(CONTROLS)]
+            if soft and k:
+                stages.append(ca.vec(self.L[k]))
+                keys += [(("L", i), k, 0) for i in range(R)]
+        return ca.vertcat(*stages), keys
+
+    def parameters(self) -> Any:
+        """The parameter vector, in the order :meth:`LevelPlanner.solve` fills it."""
+        return ca.vertcat(
+            ca.vec(self.x0), ca.vec(self.u0), *[ca.vec(r_) for r_ in self.ref],
+            ca.vec(self.heading), *[ca.vec(o) for o in self.obs], self.obs_r, *self.edges,
+            ca.vec(self.disc_m), ca.vec(self.edge_m), ca.vec(self.pair_m),
+        )  # fmt: skip
+
+
+@dataclass
+class _Rows:
+    """A level NLP's constraint rows with their bounds and keys, and its cost, as they are
+    written."""
+
+    g: list[Any] = field(default_factory=list)
+    lbg: list[float] = field(default_factory=list)
+    ubg: list[float] = field(default_factory=list)
+    keys: list[tuple[Any, int, int]] = field(default_factory=list)
+    cost: Any = 0
+
+    def add(self, expr: Any, lo: float, hi: float, group: Any, knot: int) -> None:
+        """Constraint rows, keyed by (group, knot, position) for shifting their duals."""
+        self.g.append(expr)
+        n = int(expr.numel())
+        self.lbg.extend([lo] * n)
+        self.ubg.extend([hi] * n)
+        self.keys.extend((group, knot, pos) for pos in range(n))
+
+
+@dataclass
 class LevelPlanner:
     """The NLP of one priority level's nonholonomic bases, built once and re-solved."""
 
@@ -338,112 +424,84 @@ class LevelPlanner:
         """The level's NLP; ``soft``: every clearance row of base ``i`` at knot ``k`` relaxed by
         a slack :math:`\\sigma_{ik} \\ge 0` (a pair's by :math:`\\sigma_{ik} + \\sigma_{jk}`),
         priced :math:`w_\\sigma (\\sigma + \\sigma^2)` (:data:`SLACK_WEIGHT`)."""
-        N, K, R, h = self.settings.knots, self.slots, self.robots, self.step_s
-        E = self.edge_slots
-        s = self.settings
-        rk4 = rk4_step(h)
-
-        # Stage k: every base's (x, y, theta, v_prev, omega_prev), then (k < N) its (v, omega),
-        # then (k >= 1, soft) its slack.
-        S = [ca.SX.sym(f"S{k}", STATE, R) for k in range(N + 1)]
-        U = [ca.SX.sym(f"U{k}", CONTROLS, R) for k in range(N)]
-        L = [ca.SX.sym(f"L{k}", 1, R) for k in range(N + 1)]  # slacks (soft); L[0] unused
-        x0 = ca.SX.sym("x0", 3, R)
-        u0 = ca.SX.sym("u0", 2, R)
-        ref = [ca.SX.sym(f"ref{i}", 2, N + 1) for i in range(R)]
-        heading = ca.SX.sym("heading", 2, R)  # goal heading, weight switch
-        obs = [ca.SX.sym(f"obs{k}", 2, N + 1) for k in range(K)]
-        obs_r = ca.SX.sym("obs_r", K)
-        edges = [ca.SX.sym(f"edge{e}", 4) for e in range(E)]  # a_x, a_y, b_x, b_y
-        # Each clearance's margin: the settings' unless the base starts inside it (margins).
-        disc_m = ca.SX.sym("disc_m", R, K)
-        edge_m = ca.SX.sym("edge_m", R, E)
-        pair_m = ca.SX.sym("pair_m", R, R)
-
-        g: list[Any] = []
-        lbg: list[float] = []
-        ubg: list[float] = []
-
-        g_keys: list[tuple[Any, int, int]] = []
-
-        def add(expr: Any, lo: float, hi: float, group: Any, knot: int) -> None:
-            """Constraint rows, keyed by (group, knot, position) for shifting their duals."""
-            g.append(expr)
-            n = int(expr.numel())
-            lbg.extend([lo] * n)
-            ubg.extend([hi] * n)
-            g_keys.extend((group, knot, pos) for pos in range(n))
-
-        def with_slacks(gap: Any, k: int, *bases: int) -> Any:
-            """A clearance row ``gap >= 0`` of ``bases`` at knot ``k``, with their slacks."""
-            return gap + sum(L[k][i] for i in bases) if soft else gap
-
-        cost: Any = 0
+        N, R = self.settings.knots, self.robots
+        v = _Symbols.of(N, self.slots, self.edge_slots, R)
+        rows, rk4 = _Rows(), rk4_step(self.step_s)
         for k in range(N + 1):
             if k < N:  # the dynamics to the next stage first, as the stage detection expects
-                for i in range(R):
-                    step = ca.vertcat(rk4(S[k][:3, i], U[k][:, i]), U[k][:, i])
-                    add(S[k + 1][:, i] - step, 0.0, 0.0, ("dyn", i), k)
+                self._dynamics(rows, v, k, rk4)
             if k == 0:
-                add(ca.vec(S[0]) - ca.vec(ca.vertcat(x0, u0)), 0.0, 0.0, "start", -1)
+                rows.add(ca.vec(v.S[0]) - ca.vec(ca.vertcat(v.x0, v.u0)), 0.0, 0.0, "start", -1)
             else:
-                for i, m in enumerate(self.models):
-                    r, p = m.radius_m, S[k][:2, i]
-                    for j in range(K):
-                        d = p - obs[j][:, k]
-                        gap = ca.dot(d, d) - (r + obs_r[j] + disc_m[i, j]) ** 2
-                        add(with_slacks(gap, k, i), 0.0, ca.inf, ("obs", i, j), k)
-                    for e in range(E):
-                        a, ab = edges[e][:2], edges[e][2:] - edges[e][:2]
-                        t = ca.fmin(ca.fmax(ca.dot(p - a, ab) / (ca.dot(ab, ab) + 1e-12), 0.0), 1.0)
-                        d = p - (a + t * ab)
-                        gap = ca.dot(d, d) - (r + edge_m[i, e]) ** 2
-                        add(with_slacks(gap, k, i), 0.0, ca.inf, ("edge", i, e), k)
-                    cost += s.w_ref * ca.sumsqr(p - ref[i][:, k])
-                    if soft:
-                        cost += SLACK_WEIGHT * (L[k][i] + L[k][i] ** 2)
-                for i in range(R):
-                    for j in range(i + 1, R):
-                        rr = self.models[i].radius_m + self.models[j].radius_m + pair_m[i, j]
-                        d = S[k][:2, i] - S[k][:2, j]
-                        gap = ca.dot(d, d) - rr**2
-                        add(with_slacks(gap, k, i, j), 0.0, ca.inf, ("pair", i, j), k)
+                self._clearances(rows, v, k, soft=soft)
             if k < N:
-                for i, m in enumerate(self.models):
-                    u, du = U[k][:, i], U[k][:, i] - S[k][3:, i]
-                    add(du[0], -m.a_max_mps2 * h, m.a_max_mps2 * h, ("dv", i), k)
-                    add(du[1], -m.alpha_max_radps2 * h, m.alpha_max_radps2 * h, ("dw", i), k)
-                    if m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps):
-                        half, v_w = m.track_m / 2.0, m.wheel_speed_max_mps
-                        add(u[0] + half * u[1], -v_w, v_w, ("right", i), k)
-                        add(u[0] - half * u[1], -v_w, v_w, ("left", i), k)
-                    cost += s.w_dv * du[0] ** 2 + s.w_dw * du[1] ** 2
+                self._drive_limits(rows, v, k)
         for i in range(R):
-            cost += s.w_goal * ca.sumsqr(S[N][:2, i] - ref[i][:, N])
-            cost += heading[1, i] * s.w_heading * (1 - ca.cos(S[N][2, i] - heading[0, i]))
+            rows.cost += self.settings.w_goal * ca.sumsqr(v.S[N][:2, i] - v.ref[i][:, N])
+            rows.cost += (
+                v.heading[1, i] * self.settings.w_heading
+                * (1 - ca.cos(v.S[N][2, i] - v.heading[0, i]))
+            )  # fmt: skip
+        w, x_keys = v.variables(soft=soft)
+        problem = {"x": w, "f": rows.cost, "g": ca.vertcat(*rows.g), "p": v.parameters()}
+        nlp = _Nlp.laid_out(problem, np.array(rows.lbg), np.array(rows.ubg), R, N, soft=soft)
+        nlp.keys = {"g": rows.keys, "x": x_keys}
+        self._bound(nlp)
+        return nlp
 
-        stages: list[Any] = []
-        x_keys: list[tuple[Any, int, int]] = []
-        for k in range(N + 1):  # the order of w: each stage's states, controls, slacks
-            stages.append(ca.vec(S[k]))
-            x_keys += [(("S", i), k, pos) for i in range(R) for pos in range(STATE)]
-            if k < N:
-                stages.append(ca.vec(U[k]))
-                x_keys += [(("U", i), k, pos) for i in range(R) for pos in range(CONTROLS)]
-            if soft and k:
-                stages.append(ca.vec(L[k]))
-                x_keys += [(("L", i), k, 0) for i in range(R)]
-        w = ca.vertcat(*stages)
-        p = ca.vertcat(
-            ca.vec(x0), ca.vec(u0), *[ca.vec(r_) for r_ in ref], ca.vec(heading),
-            *[ca.vec(o) for o in obs], obs_r, *edges,
-            ca.vec(disc_m), ca.vec(edge_m), ca.vec(pair_m),
-        )  # fmt: skip
-        problem = {"x": w, "f": cost, "g": ca.vertcat(*g), "p": p}
-        nlp = _Nlp.laid_out(problem, np.array(lbg), np.array(ubg), R, N, soft=soft)
-        nlp.keys = {"g": g_keys, "x": x_keys}
-        # Bounds: the walls on every knot's position after the first, the drive's on controls,
-        # slacks non-negative.
+    def _dynamics(self, rows: _Rows, v: _Symbols, k: int, rk4: ca.Function) -> None:
+        """Every base's stage ``k + 1``: its ``rk4`` step from stage ``k``, and the control."""
+        for i in range(self.robots):
+            step = ca.vertcat(rk4(v.S[k][:3, i], v.U[k][:, i]), v.U[k][:, i])
+            rows.add(v.S[k + 1][:, i] - step, 0.0, 0.0, ("dyn", i), k)
+
+    def _clearances(self, rows: _Rows, v: _Symbols, k: int, *, soft: bool) -> None:
+        """Knot ``k``'s clearance rows to disc slots, edge slots and the level's other bases,
+        with their reference cost (and the slacks' price, ``soft``)."""
+        s = self.settings
+
+        def with_slacks(gap: Any, *bases: int) -> Any:
+            """A clearance row ``gap >= 0`` of ``bases`` at knot ``k``, with their slacks."""
+            return gap + sum(v.L[k][i] for i in bases) if soft else gap
+
+        for i, m in enumerate(self.models):
+            r, p = m.radius_m, v.S[k][:2, i]
+            for j in range(self.slots):
+                d = p - v.obs[j][:, k]
+                gap = ca.dot(d, d) - (r + v.obs_r[j] + v.disc_m[i, j]) ** 2
+                rows.add(with_slacks(gap, i), 0.0, ca.inf, ("obs", i, j), k)
+            for e in range(self.edge_slots):
+                a, ab = v.edges[e][:2], v.edges[e][2:] - v.edges[e][:2]
+                t = ca.fmin(ca.fmax(ca.dot(p - a, ab) / (ca.dot(ab, ab) + 1e-12), 0.0), 1.0)
+                d = p - (a + t * ab)
+                gap = ca.dot(d, d) - (r + v.edge_m[i, e]) ** 2
+                rows.add(with_slacks(gap, i), 0.0, ca.inf, ("edge", i, e), k)
+            rows.cost += s.w_ref * ca.sumsqr(p - v.ref[i][:, k])
+            if soft:
+                rows.cost += SLACK_WEIGHT * (v.L[k][i] + v.L[k][i] ** 2)
+        for i in range(self.robots):
+            for j in range(i + 1, self.robots):
+                rr = self.models[i].radius_m + self.models[j].radius_m + v.pair_m[i, j]
+                d = v.S[k][:2, i] - v.S[k][:2, j]
+                gap = ca.dot(d, d) - rr**2
+                rows.add(with_slacks(gap, i, j), 0.0, ca.inf, ("pair", i, j), k)
+
+    def _drive_limits(self, rows: _Rows, v: _Symbols, k: int) -> None:
+        """Knot ``k``'s acceleration bounds (and skid-steer wheel speeds), with their cost."""
+        s, h = self.settings, self.step_s
+        for i, m in enumerate(self.models):
+            u, du = v.U[k][:, i], v.U[k][:, i] - v.S[k][3:, i]
+            rows.add(du[0], -m.a_max_mps2 * h, m.a_max_mps2 * h, ("dv", i), k)
+            rows.add(du[1], -m.alpha_max_radps2 * h, m.alpha_max_radps2 * h, ("dw", i), k)
+            if m.drive is Drive.SKID_STEER and np.isfinite(m.wheel_speed_max_mps):
+                half, v_w = m.track_m / 2.0, m.wheel_speed_max_mps
+                rows.add(u[0] + half * u[1], -v_w, v_w, ("right", i), k)
+                rows.add(u[0] - half * u[1], -v_w, v_w, ("left", i), k)
+            rows.cost += s.w_dv * du[0] ** 2 + s.w_dw * du[1] ** 2
+
+    def _bound(self, nlp: _Nlp) -> None:
+        """The walls on every knot's position after the first, the drive's bounds on controls,
+        slacks non-negative."""
         xmin, ymin, xmax, ymax = (float(b) for b in self.bounds)
         for i, m in enumerate(self.models):
             r = m.radius_m
@@ -451,9 +509,8 @@ class LevelPlanner:
             nlp.lbw[at_xy], nlp.ubw[at_xy] = [xmin + r, ymin + r], [xmax - r, ymax - r]
             nlp.lbw[at_u] = [m.v_min_mps, -m.omega_max_radps]
             nlp.ubw[at_u] = [m.v_max_mps, m.omega_max_radps]
-            if soft:
+            if nlp.soft:
                 nlp.lbw[nlp.at_slack[i]] = 0.0
-        return nlp
 
     def _solver(self, attempt: str) -> Any:
         """The solver of an attempt: ``warm`` and ``cold`` on the NLP; ``relaxed``, the level's
@@ -579,6 +636,44 @@ class LevelPlanner:
             np.maximum(np.minimum(m, pair - give), give - pair_reach),
         )
 
+    def _parameters(
+        self, states: Array, controls: Array, refs: Array, heading: Array, slots: Obstacles
+    ) -> Array:
+        """The NLP's parameter vector (:meth:`_Symbols.parameters`) of a solve."""
+        return np.concatenate(
+            [
+                states.T.ravel(order="F"), controls.T.ravel(order="F"),
+                *[r.T.ravel(order="F") for r in refs], heading.ravel(order="F"),
+                *[o.T.ravel(order="F") for o in slots.paths], slots.radii_m,
+                slots.edges.reshape(-1),
+                *[m.ravel(order="F") for m in self.margins(states, slots)],
+            ]
+        )  # fmt: skip
+
+    def _attempt(
+        self, attempt: str, nlp: _Nlp, x0: Array, p: Array, duals: tuple[Array, Array] | None
+    ) -> tuple[bool, str, dict[str, Any], int]:
+        """One solve of ``nlp`` by ``attempt``'s solver from ``x0`` (and initial multipliers
+        ``duals``): whether it converged to a point within every row's bounds (to 1e-5), its
+        status, solution and iterations. An evaluation error inside the solver is a failed
+        solve, never an exception."""
+        solver = self._solver(attempt)
+        start_duals = {} if duals is None else {"lam_x0": duals[0], "lam_g0": duals[1]}
+        bounds = {"lbx": nlp.lbw, "ubx": nlp.ubw, "lbg": nlp.lbg, "ubg": nlp.ubg}
+        try:
+            sol = solver(x0=x0, p=p, **bounds, **start_duals)
+        except RuntimeError as err:
+            return False, str(err).splitlines()[0], {}, 0
+        stats = solver.stats()
+        status = stats.get("return_status", "")
+        if not isinstance(status, str):  # Fatrop's is a number; CasADi's unified one names it
+            status = str(stats.get("unified_return_status", status))
+        ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
+        if ok:
+            g = np.asarray(sol["g"]).ravel()
+            ok = bool(np.all(g >= nlp.lbg - 1e-5) and np.all(g <= nlp.ubg + 1e-5))
+        return ok, status, sol, int(stats.get("iter_count", 0))
+
     def solve(
         self,
         t0_s: float,
@@ -606,15 +701,7 @@ class LevelPlanner:
         self._fit(near.radii_m.shape[0], near.edges.shape[0])
         slots = near.padded(self.slots, self.edge_slots)
         heading = np.stack([goal_headings, heading_on.astype(float)])
-        p = np.concatenate(
-            [
-                states.T.ravel(order="F"), controls.T.ravel(order="F"),
-                *[r.T.ravel(order="F") for r in refs], heading.ravel(order="F"),
-                *[o.T.ravel(order="F") for o in slots.paths], slots.radii_m,
-            slots.edges.reshape(-1),
-            *[m.ravel(order="F") for m in self.margins(states, slots)],
-            ]
-        )  # fmt: skip
+        p = self._parameters(states, controls, refs, heading, slots)
         shift = self._shift(t0_s)
         warm = None if shift is None else self._shifted_guess(shift, states)
 
@@ -636,27 +723,13 @@ class LevelPlanner:
             attempts.append(("rescue", reference, None))
         start = time.perf_counter()
         iterations, tried = 0, 0
-        ok, status, sol, nlp = False, "", {}, self._hard
+        ok, nlp, status, sol = False, self._hard, "", dict[str, Any]()
         for attempt, guess, lam in attempts:
-            solver, tried = self._solver(attempt), tried + 1
+            tried += 1
             nlp = self._hard if attempt in ("warm", "cold") else self._relaxed()
-            start_duals = {} if lam is None else {"lam_x0": lam[0], "lam_g0": lam[1]}
             x0 = np.clip(nlp.pack(guess(), controls), nlp.lbw, nlp.ubw)
-            bounds = {"lbx": nlp.lbw, "ubx": nlp.ubw, "lbg": nlp.lbg, "ubg": nlp.ubg}
-            try:
-                sol = solver(x0=x0, p=p, **bounds, **start_duals)
-            except RuntimeError as err:  # an evaluation error inside the solver: a failed solve
-                status = str(err).splitlines()[0]
-                continue
-            stats = solver.stats()
-            iterations += int(stats.get("iter_count", 0))
-            status = stats.get("return_status", "")
-            if not isinstance(status, str):  # Fatrop's is a number; CasADi's unified one names it
-                status = str(stats.get("unified_return_status", status))
-            ok = bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level"
-            if ok:
-                g = np.asarray(sol["g"]).ravel()
-                ok = bool(np.all(g >= nlp.lbg - 1e-5) and np.all(g <= nlp.ubg + 1e-5))
+            ok, status, sol, its = self._attempt(attempt, nlp, x0, p, lam)
+            iterations += its
             if ok:
                 break
         wall_ms = (time.perf_counter() - start) * 1e3

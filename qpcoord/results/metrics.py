@@ -110,19 +110,7 @@ def evaluate(
     ``goal_tolerance_m``, every joint within ``arm_tolerance_rad``).
     """
     dt = float(times[1] - times[0]) if times.shape[0] > 1 else 1.0
-    R = positions.shape[1]
-    if times.shape[0] > 1:
-        pairs = pair_clearance(positions, geometry.radii_m)
-        static = obstacle_clearance(positions, geometry)
-        iu = np.triu_indices(R, 1)
-        collisions = count_events(pairs[:, iu[0], iu[1]]) + count_events(static)
-        per_robot_clear = np.minimum(pairs.min(axis=(0, 2)), static.min(axis=(0, 2)))
-    else:
-        collisions = 0
-        per_robot_clear = np.full(R, np.inf)
-    if arm_clearance_m is not None:
-        collisions += count_events(arm_clearance_m)
-        per_robot_clear = np.minimum(per_robot_clear, arm_clearance_m.min(axis=0))
+    collisions, per_robot_clear = contacts(positions, geometry, arm_clearance_m)
     lengths = np.sum(np.linalg.norm(np.diff(positions, axis=0), axis=-1), axis=0)
     straight = np.linalg.norm(goals - starts, axis=1)
     ratios = np.where(straight > 1e-9, lengths / np.where(straight > 1e-9, straight, 1.0), np.nan)
@@ -154,17 +142,53 @@ def evaluate(
                 else float("nan"),
             )
         )
+    run = _run_metrics(robots, collisions, per_robot_clear, ratios, jerk, ee_line_dev_max_m)
+    return run, robots
+
+
+def contacts(
+    positions: Array, geometry: Geometry, arm_clearance_m: Array | None = None
+) -> tuple[int, Array]:
+    """The contact intervals of a run's samples (T, R, 2) -- between robots, with static
+    obstacles and (``arm_clearance_m``, T x R) of arms -- and every robot's least clearance
+    (``inf`` from a single sample, which has no interval)."""
+    R = positions.shape[1]
+    if positions.shape[0] > 1:
+        pairs = pair_clearance(positions, geometry.radii_m)
+        static = obstacle_clearance(positions, geometry)
+        iu = np.triu_indices(R, 1)
+        collisions = count_events(pairs[:, iu[0], iu[1]]) + count_events(static)
+        per_robot_clear = np.minimum(pairs.min(axis=(0, 2)), static.min(axis=(0, 2)))
+    else:
+        collisions = 0
+        per_robot_clear = np.full(R, np.inf)
+    if arm_clearance_m is not None:
+        collisions += count_events(arm_clearance_m)
+        per_robot_clear = np.minimum(per_robot_clear, arm_clearance_m.min(axis=0))
+    return collisions, per_robot_clear
+
+
+def _run_metrics(
+    robots: list[RobotMetrics],
+    collisions: int,
+    clearances_m: Array,
+    ratios: Array,
+    jerk: Array,
+    ee_dev_m: Array,
+) -> RunMetrics:
+    """The run's row from its robots' rows, contacts, least clearances, path ratios, jerks and
+    end-effector deviations (NaN where a robot has none: its ratio for no straight line, its
+    deviation for no arm)."""
     all_reached = all(r.reached for r in robots)
     finite_ratios = ratios[np.isfinite(ratios)]
-    ee = ee_line_dev_max_m[np.isfinite(ee_line_dev_max_m)]
-    run = RunMetrics(
+    ee = ee_dev_m[np.isfinite(ee_dev_m)]
+    return RunMetrics(
         success=all_reached and collisions == 0,
         collisions=collisions,
-        min_clearance_m=float(per_robot_clear.min()),
+        min_clearance_m=float(clearances_m.min()),
         makespan_s=max(r.time_to_goal_s for r in robots) if all_reached else float("nan"),
         path_ratio_mean=float(finite_ratios.mean()) if finite_ratios.size else float("nan"),
         path_ratio_max=float(finite_ratios.max()) if finite_ratios.size else float("nan"),
         jerk_mean=float(jerk.mean()),
         ee_line_dev_max_m=float(ee.max()) if ee.size else float("nan"),
     )
-    return run, robots

@@ -269,6 +269,10 @@ class Coordinator:
         self._after_motion(t_s, truth)
 
     def _take(self, name: str, observation: Observation, t_s: float) -> None:
+        """Keep ``observation`` as robot ``name``'s latest, its heading wrapped into [-pi, pi)
+        (the representation of qpcoord's own states: an odometer's yaw that counts turns is
+        the same heading)."""
+        observation = replace(observation, theta_rad=float(wrap_angle(observation.theta_rad)))
         track = self._tracks.get(name)
         if track is None:
             self._tracks[name] = Track(observation, t_s)

@@ -38,14 +38,16 @@ SUBSTEPS = 10
 class OutsidePlant:
     """Robots as another simulator would integrate them: Euler in sub-steps, with a velocity
     error ``gain`` (every executed rate times ``1 + gain``, the worst the bound allows when
-    ``gain`` is the declared fraction), observation noise within ``noise_m`` and observations
-    ``late`` sampling times old."""
+    ``gain`` is the declared fraction), observation noise within ``noise_m``, observations
+    ``late`` sampling times old, and headings reported ``turns`` full turns off (as an
+    odometer that counts them does; ``None``: wrapped to (-pi, pi])."""
 
     scenario: Scenario
     gain: float = 0.0
     noise_m: float = 0.0
     late: int = 0
     seed: int = 0
+    turns: int | None = 0
     poses: dict[str, np.ndarray] = field(default_factory=dict)
     joints: dict[str, np.ndarray] = field(default_factory=dict)
     past: list[tuple[float, dict[str, np.ndarray]]] = field(default_factory=list)
@@ -71,10 +73,15 @@ class OutsidePlant:
             noise = self.rng.uniform(-1.0, 1.0, 2) * self.noise_m / np.sqrt(2.0)
             joints = self.joints.get(name)
             out[name] = Observation(
-                float(p[0] + noise[0]), float(p[1] + noise[1]), float(p[2]),
+                float(p[0] + noise[0]), float(p[1] + noise[1]), self._heading(p[2]),
                 joints=None if joints is None else [float(q) for q in joints], stamp_s=stamp,
             )  # fmt: skip
         return out
+
+    def _heading(self, theta: float) -> float:
+        if self.turns is None:
+            return float(np.angle(np.exp(1j * theta)))
+        return float(theta + 2.0 * np.pi * self.turns)
 
     def execute(self, setpoints: dict[str, Setpoint], dt: float) -> None:
         h, k = dt / SUBSTEPS, 1.0 + self.gain
@@ -152,6 +159,23 @@ def test_robots_of_each_drive_arrive_through_an_outside_plant_with_errors(model:
     assert coordinator.done
     assert home(coordinator, plant) == [r.name for r in scenario.robots]
     assert plant.min_clearance() >= 0.0
+
+
+@pytest.mark.parametrize("turns", [0, -3, 2])
+def test_a_heading_any_number_of_turns_off_is_the_same_heading(turns: int) -> None:
+    """Unicycles whose plant reports headings unwrapped and whole turns away from (-pi, pi]
+    (an odometer's yaw, navground's orientation) move as those reporting them wrapped, to
+    rounding: robots of a circle that start facing +-pi and turn through it."""
+    scenario = parse_scenario(generate("circle", 4, 0, model="scout2"))
+    tracks = []
+    for k in (None, turns):
+        coordinator = Coordinator(scenario, "qp")
+        plant = OutsidePlant(scenario, turns=k)
+        for _ in drive(coordinator, plant, 20.0):
+            pass
+        tracks.append(np.stack(plant.track))
+    assert tracks[0].shape == tracks[1].shape
+    assert np.abs(tracks[0] - tracks[1]).max() < 1e-6
 
 
 @pytest.mark.parametrize("figure", ["fig10_task_consistent.yaml", "fig11_parts.yaml"])
