@@ -272,7 +272,8 @@ class Coordinator:
         """Keep ``observation`` as robot ``name``'s latest, its heading wrapped into [-pi, pi)
         (the representation of qpcoord's own states: an odometer's yaw that counts turns is
         the same heading)."""
-        observation = replace(observation, theta_rad=float(wrap_angle(observation.theta_rad)))
+        if not -np.pi <= observation.theta_rad < np.pi:  # a wrapped heading is kept bit for bit
+            observation = replace(observation, theta_rad=float(wrap_angle(observation.theta_rad)))
         track = self._tracks.get(name)
         if track is None:
             self._tracks[name] = Track(observation, t_s)
