@@ -168,7 +168,7 @@ def _main(args: argparse.Namespace) -> int:
         if args.command == "solve":
             return _run(args)
         if args.command == "view":
-            from qpcoord.output.viewer import write_view
+            from qpcoord.output.files import write_view
 
             print(write_view(args.run_dir, args.out))
             return EXIT_OK

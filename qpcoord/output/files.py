@@ -138,6 +138,17 @@ def _temporary(parent: Path, name: str) -> Path:
     return parent / f".{name}-{uuid.uuid4().hex}"
 
 
+def write_view(run_dir: str | Path, out: str | Path | None = None) -> Path:
+    """Write the page of the run in ``run_dir`` (:mod:`qpcoord.output.viewer`) to ``out``
+    (default ``run_dir/view.html``), atomically; return its path."""
+    from qpcoord.output.viewer import read_run, view_html
+
+    summary, arrays = read_run(run_dir)
+    path = Path(out) if out is not None else Path(run_dir) / "view.html"
+    _atomic_write(path, view_html(summary, arrays))
+    return path
+
+
 def _atomic_write(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = _temporary(path.parent, path.name)

@@ -131,17 +131,6 @@ def read_run(run_dir: str | Path) -> tuple[dict[str, Any], dict[str, Array]]:
     return summary, arrays
 
 
-def write_view(run_dir: str | Path, out: str | Path | None = None) -> Path:
-    """Write the page of the run in ``run_dir`` to ``out`` (default ``run_dir/view.html``),
-    atomically; return its path."""
-    from qpcoord.output.files import _atomic_write
-
-    summary, arrays = read_run(run_dir)
-    path = Path(out) if out is not None else Path(run_dir) / "view.html"
-    _atomic_write(path, view_html(summary, arrays))
-    return path
-
-
 PAGE = """<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>@TITLE@</title>
 <style>
