@@ -2,10 +2,10 @@
 
 navground (``pip install navground``) simulates agents -- kinematics, state estimation, tasks,
 collisions -- and asks each agent's behaviour for a command every control step. This module
-registers behaviour type ``qpcoord`` (entry point group ``navground_behaviors``) as a *group*
-member: every qpcoord agent of a world belongs to one :class:`QpcoordGroup`, whose
-``compute_cmds`` runs once per step for all of them through one
-:class:`~qpcoord.run.coordinator.Coordinator`:
+registers behaviour type ``qpcoord`` (entry point group ``navground_behaviors``): every qpcoord
+agent of a world joins one :class:`QpcoordGroup` when navground prepares it, whose
+``compute_cmds`` runs once per step for all of them (when the first asks for its command)
+through one :class:`~qpcoord.run.coordinator.Coordinator`:
 
 * built on the first step from the members: each agent a qpcoord robot with its navground
   radius and speed limits and its drive (``Omni`` and other omnidirectional kinematics:
@@ -178,18 +178,39 @@ def twist(setpoint: Setpoint) -> core.Twist2:
                        frame=core.Frame.absolute)  # fmt: skip
 
 
-class QpcoordGroup(core.BehaviorGroup):
-    """The qpcoord agents of one world: one coordinator computes all their commands."""
+class QpcoordGroup:
+    """The qpcoord agents of one world: one coordinator computes all their commands, once per
+    control step, when the first of them asks for its own (the others then take theirs)."""
 
     def __init__(self) -> None:
-        core.BehaviorGroup.__init__(self)
+        self.members: list[QpcoordBehavior] = []
         self.coordinator: Coordinator | None = None
         self._ids: list[int] = []
         self._goals: dict[str, Array] = {}
         self._t_s = 0.0
+        self._pending: dict[int, core.Twist2] = {}
+
+    def join(self, member: QpcoordBehavior) -> None:
+        if all(m is not member for m in self.members):
+            self.members.append(member)
+
+    def leave(self, member: QpcoordBehavior) -> None:
+        self.members = [m for m in self.members if m is not member]
+        self._pending.pop(id(member), None)
+        if not self.members:
+            self.coordinator, self._ids, self._t_s = None, [], 0.0
+
+    def command(self, member: QpcoordBehavior, time_step: SupportsFloat) -> core.Twist2:
+        """``member``'s command of this step: a member that has taken its command of the last
+        step starts the next."""
+        self.join(member)
+        if id(member) not in self._pending:
+            commands = self.compute_cmds(time_step)
+            self._pending = {id(m): c for m, c in zip(self.members, commands, strict=True)}
+        return self._pending.pop(id(member))
 
     def compute_cmds(self, time_step: SupportsFloat) -> list[core.Twist2]:
-        members: list[QpcoordBehavior] = list(self.members)  # type: ignore[arg-type]
+        members = list(self.members)
         dt = float(time_step)
         if self.coordinator is None or [id(m) for m in members] != self._ids:
             scenario = scenario_of(members, dt)
@@ -210,13 +231,18 @@ class QpcoordGroup(core.BehaviorGroup):
         return [twist(setpoints[name]) for name in names]
 
 
-class QpcoordBehavior(core.BehaviorGroupMember, name="qpcoord"):
-    """A navground agent coordinated by qpcoord with the other qpcoord agents of its world."""
+class QpcoordBehavior(core.Behavior, name="qpcoord"):
+    """A navground agent coordinated by qpcoord with the other qpcoord agents of its world.
 
-    _groups: ClassVar[dict[int, core.BehaviorGroup]] = {}
+    A plain behaviour with its own group, not a ``BehaviorGroupMember``: navground (0.7) gives
+    a Python group member no type name, so the properties of one could not be set from YAML.
+    """
+
+    #: The group of the world being run (navground runs one world at a time per thread).
+    _group: ClassVar[QpcoordGroup | None] = None
 
     def __init__(self, kinematics: core.Kinematics | None = None, radius: float = 0.0) -> None:
-        core.BehaviorGroupMember.__init__(self, kinematics, radius)
+        core.Behavior.__init__(self, kinematics, radius)
         self._update = "qp"
         self._d_r = 0.0
         self._way_poses = 20
@@ -229,19 +255,27 @@ class QpcoordBehavior(core.BehaviorGroupMember, name="qpcoord"):
         self._max_angular_acceleration = 0.0
         self._state = core.GeometricState()
 
+    @classmethod
+    def group(cls) -> QpcoordGroup:
+        if cls._group is None:
+            cls._group = QpcoordGroup()
+        return cls._group
+
     def get_environment_state(self) -> core.EnvironmentState:
         """Its own geometric state, which navground's state estimation fills (neighbours,
         discs, lines): the static world the group's coordinator is built with."""
         return self._state
 
-    def make_group(self) -> QpcoordGroup:
-        return QpcoordGroup()
+    def prepare(self) -> None:
+        core.Behavior.prepare(self)
+        self.group().join(self)
 
-    def get_group_hash(self) -> int:
-        return 0
+    def close(self) -> None:
+        self.group().leave(self)
+        core.Behavior.close(self)
 
-    def get_groups(self) -> dict[int, core.BehaviorGroup]:
-        return self._groups
+    def compute_cmd_internal(self, time_step: SupportsFloat) -> core.Twist2:
+        return self.group().command(self, time_step)
 
     @property
     @core.register("qp", "qpcoord's chord update: qp or force")

@@ -37,6 +37,39 @@ def test_the_entry_point_registers_behaviour_type_qpcoord() -> None:
     assert out.stdout.split() == ["QpcoordBehavior", "qp"]
 
 
+def test_the_behaviour_s_properties_in_an_experiment_reach_its_coordinator() -> None:
+    """Every property set in an experiment's YAML is what the world's coordinator runs with."""
+    from qpcoord.adapters.navground import QpcoordBehavior
+
+    data = yaml.safe_load((EXAMPLES / "antipodal.yaml").read_text())
+    group = data["scenario"]["groups"][0]
+    group["number"] = 3
+    group["behavior"] |= {
+        "update": "force", "d_r": 0.7, "way_poses": 12, "safety": False, "priority": "by_id",
+        "position_uncertainty": 0.02, "velocity_uncertainty": 0.05, "latency": 0.1,
+        "max_acceleration": 1.25, "max_angular_acceleration": 3.5,
+    }  # fmt: skip
+    experiment = sim.load_experiment(yaml.safe_dump(data))
+    world = sim.World()
+    experiment.scenario.init_world(world)
+    world.run(1, 0.1)
+    coordinator = QpcoordBehavior.group().coordinator
+    for agent in world.agents:  # the world is left: its agents leave the group, as after a run
+        agent.behavior.close()
+    assert coordinator is not None
+    assert not QpcoordBehavior.group().members
+    method, robots = coordinator.scenario.method, coordinator.scenario.robots
+    close = pytest.approx  # navground keeps float properties in single precision
+    assert (method.update, method.way_poses, method.safety) == ("force", 12, False)
+    assert method.d_r == close(0.7)
+    bounds = method.uncertainty
+    assert (bounds.position_m, bounds.velocity_frac, bounds.latency_s) == close((0.02, 0.05, 0.1))
+    assert [r.priority for r in robots] == [1, 2, 3]
+    for r in robots:
+        assert r.limits is not None
+        assert (r.limits.a_max_mps2, r.limits.alpha_max_radps2) == (1.25, 3.5)
+
+
 @pytest.mark.parametrize("kinematics", ["Omni", "2WDiff"])
 def test_agents_swap_places_without_a_collision_event(kinematics: str) -> None:
     data = yaml.safe_load((EXAMPLES / "antipodal.yaml").read_text())
