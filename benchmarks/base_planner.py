@@ -13,17 +13,18 @@ beside it, IPOPT alone on the same NLP (``nlp_solver="ipopt"``, warm-started fro
 primal-dual solution), and the ratio of their warm replans.
 
 Then levels of 10 and 20 Scouts swapping across a circle (the ``circle`` family, one priority
-level), planned as a run plans them (:func:`qpcoord.planning.levels.replan`: more than four bases
-are planned together by sequential convex programming, :mod:`qpcoord.planning.scp`): the wall
-time of one replan of the whole level, median and largest over ``LEVEL_REPLANS`` replans
-``SHIFT`` sampling times apart, with the robots driven along their plans in between, and the
-replans that failed; beside it, for 10 bases, the same level as one coupled IPOPT NLP (the
-planner of levels of up to four bases) over ``IPOPT_REPLANS`` replans, the replans it failed and
-those it planned only on its relaxed NLP (giving up some clearance), and the ratio.
+level), planned as a run plans them (:func:`qpcoord.planning.levels.replan`), both ways a level
+of more than four bases can be: in turn, one NLP per base (``large_levels: sequential``, the
+default), and together by sequential convex programming (``scp``, :mod:`qpcoord.planning.scp`):
+the wall time of one replan of the whole level, median and largest over ``LEVEL_REPLANS``
+replans ``SHIFT`` sampling times apart, with the robots driven along their plans in between,
+and the replans that failed; beside them, for 10 bases, the same level as one coupled IPOPT
+NLP (the planner of levels of up to four bases) over ``IPOPT_REPLANS`` replans, the replans it
+failed and those it planned only on its relaxed NLP (giving up some clearance).
 
 Last, whole runs (qp update) of the circle, crossing and corridor families with 10 Scouts in
-one level, three scenes (seeds) each: whether all arrive, contacts, makespan and the replans
-that failed.
+one level, three scenes (seeds) each, planned in turn and by SCP: whether all arrive, contacts,
+makespan and the replans that failed.
 
 Run: ``python benchmarks/base_planner.py``. Targets: warm replan <= 10 ms for one base, 50 knots
 and 3 moving obstacles; <= 100 ms for a level of 10 bases.
@@ -57,7 +58,13 @@ from qpcoord.planning.levels import (  # noqa: E402
     static_planning_obstacles,
 )
 from qpcoord.planning.nlp import LevelPlanner  # noqa: E402
-from qpcoord.planning.problem import NlpSolver, Obstacles, PlannerSettings, reference_path  # noqa: E402
+from qpcoord.planning.problem import (  # noqa: E402
+    LargeLevels,
+    NlpSolver,
+    Obstacles,
+    PlannerSettings,
+    reference_path,
+)
 from qpcoord.robots.catalog import CATALOG  # noqa: E402
 from qpcoord.scenario.generate import scenario as generated  # noqa: E402
 from qpcoord.world.static import StaticWorld  # noqa: E402
@@ -132,16 +139,17 @@ def run(bases: int, knots: int, obstacles: int, solver: NlpSolver) -> tuple[floa
 
 
 def level_replans(
-    bases: int, replans: int, *, max_coupled: int | None = None
+    bases: int, replans: int, large_levels: LargeLevels, *, max_coupled: int | None = None
 ) -> tuple[float, float, ReplanCounts]:
     """Median and largest wall time (ms) of replanning a level of ``bases`` Scouts, and the
     failed and relaxed replans.
-    ``max_coupled`` at least ``bases`` plans the level as one IPOPT NLP instead of by SCP (IPOPT,
-    as Fatrop fails every replan of this level, and takes longer)."""
+    ``max_coupled`` at least ``bases`` plans the level as one IPOPT NLP instead (IPOPT, as
+    Fatrop fails every replan of this level, and takes longer)."""
     s = generated("circle", bases, 0, model="scout2", same_priority=True)
     world = StaticWorld.from_spec(s.world)
     agents = make_agents(s, "qp", world)
-    settings = PlannerSettings(knots=s.method.plan_knots, goal_tolerance_m=s.method.goal_tolerance)
+    settings = PlannerSettings(knots=s.method.plan_knots, goal_tolerance_m=s.method.goal_tolerance,
+                               large_levels=large_levels)  # fmt: skip
     if max_coupled is not None:
         settings = dataclasses.replace(settings, max_coupled=max_coupled, nlp_solver="ipopt")
     planners = LevelPlanners(H, world.bounds, settings)
@@ -163,9 +171,11 @@ def level_replans(
     return statistics.median(times), max(times), counts
 
 
-def level_runs(family: str, bases: int, seed: int) -> dict[str, object]:
+def level_runs(family: str, bases: int, seed: int, large_levels: LargeLevels
+               ) -> dict[str, object]:  # fmt: skip
     """A whole run of ``bases`` Scouts of one level in ``family`` (the qp update)."""
     s = generated(family, bases, seed, model="scout2", same_priority=True)
+    s = s.model_copy(update={"method": s.method.model_copy(update={"large_levels": large_levels})})
     return solve(s, "qp").run_row()
 
 
@@ -185,29 +195,40 @@ def main() -> None:
                 print(f"| {bases} | {knots} | {obstacles} | {cold:.0f} | {warm:.1f} | {failures} "
                       f"| {ipopt:.1f} | {ipopt_failures} | {ipopt / warm:.1f} |")  # fmt: skip
     print()
-    print("| bases in the level | SCP replan ms (median) | SCP largest | SCP failed replans "
-          "| coupled IPOPT ms (median) | IPOPT failed | IPOPT relaxed | IPOPT / SCP |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|")
+    print("| bases in the level | in turn replan ms (median) | in turn largest "
+          "| in turn failed replans | SCP replan ms (median) | SCP largest | SCP failed replans "
+          "| coupled IPOPT ms (median) | IPOPT failed | IPOPT relaxed |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for bases in (5,) if args.quick else (10, 20):
-        median, largest, scp = level_replans(bases, 2 if args.quick else LEVEL_REPLANS)
+        replans = 2 if args.quick else LEVEL_REPLANS
+        cells = []
+        for large_levels in ("sequential", "scp"):
+            median, largest, counts = level_replans(bases, replans, large_levels)
+            cells.append(f"{median:.1f} | {largest:.1f} | {counts.failures}")
         if bases <= IPOPT_BASES:
             ipopt, _, coupled = level_replans(
-                bases, 1 if args.quick else IPOPT_REPLANS, max_coupled=bases
+                bases, 1 if args.quick else IPOPT_REPLANS, "scp", max_coupled=bases
             )
-            versus = f"{ipopt:.1f} | {coupled.failures} | {coupled.relaxed} | {ipopt / median:.1f}"
+            cells.append(f"{ipopt:.1f} | {coupled.failures} | {coupled.relaxed}")
         else:
-            versus = "not run (minutes per replan) | | | "
-        print(f"| {bases} | {median:.1f} | {largest:.1f} | {scp.failures} | {versus} |")
+            cells.append("not run (minutes per replan) | |")
+        print(f"| {bases} | " + " | ".join(cells) + " |")
     if args.quick:
         return
     print()
-    print("| run (10 Scouts, one level) | all arrive | contacts | makespan s | failed replans |")
-    print("|---|---|---|---|---|")
+    print(
+        "| run (10 Scouts, one level) | in turn: all arrive | contacts | makespan s "
+        "| failed replans | SCP: all arrive | contacts | makespan s | failed replans |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
     for family in RUN_FAMILIES:
         for seed in RUN_SEEDS:
-            row = level_runs(family, 10, seed)
-            print(f"| {row['scenario']} | {row['success']} | {row['collisions']} | "
-                  f"{row['makespan_s']:.1f} | {row['solver_failures']} |")  # fmt: skip
+            cells = []
+            for large_levels in ("sequential", "scp"):
+                row = level_runs(family, 10, seed, large_levels)
+                cells.append(f"{row['success']} | {row['collisions']} | "
+                             f"{row['makespan_s']:.1f} | {row['solver_failures']}")  # fmt: skip
+            print(f"| {row['scenario']} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

@@ -90,7 +90,7 @@ class LevelPlanners:
     def get(
         self, level: int, robots: tuple[int, ...], models: tuple[RobotModel, ...]
     ) -> LevelPlanner | LevelSCP:
-        """The planner of the bases ``robots`` (their indices) of ``level``: the level's NLP for at
+        """The planner of the bases ``robots`` (their indices) of ``level``: their NLP for at
         most ``max_coupled`` of them, sequential convex programming for more."""
         key = (level, robots)
         if key not in self.planners:
@@ -126,9 +126,9 @@ def replan(
 ) -> ReplanCounts:
     """New plans for every level's planned bases, in priority order; returns what failed.
 
-    A level of at most ``max_coupled`` bases is one NLP (Fatrop); a larger one is planned together
-    by sequential convex programming (:mod:`qpcoord.planning.scp`), so that a level of many
-    bases still gets plans, in time.
+    A level of at most ``max_coupled`` bases is one NLP (Fatrop); a larger one is planned base
+    by base in turn, each around the others' latest plans (``large_levels: sequential``), or
+    together by sequential convex programming (``scp``, :mod:`qpcoord.planning.scp`).
     """
     counts = ReplanCounts()
     for level in sorted({r.priority for r in robots}):
@@ -147,9 +147,55 @@ def _plan_level(
     planners: LevelPlanners,
     goal_tolerance_m: float,
 ) -> ReplanCounts:
-    """Plans for ``group``, the planned bases of ``level``; counts a failed or relaxed solve.
+    """Plans for ``group``, the planned bases of ``level``: together, or for a level of more
+    than ``max_coupled`` bases with ``large_levels: sequential``, in turn."""
+    s = planners.settings
+    args = (robots, level, static, t_s, planners, goal_tolerance_m)
+    if len(group) <= s.max_coupled or s.large_levels == "scp":
+        return _plan_together(group, *args)
+    return _plan_in_turn(group, *args)
+
+
+def _plan_in_turn(
+    group: list[PlanningRobot],
+    robots: list[PlanningRobot],
+    level: int,
+    static: Obstacles,
+    t_s: float,
+    planners: LevelPlanners,
+    goal_tolerance_m: float,
+) -> ReplanCounts:
+    """Each base of a large level by its own NLP, in index order (one Gauss-Seidel sweep), around
+    the level's other bases as planned so far: those before it by the plans just made, those
+    after it by their last plans (standing where they are before their first). Every NLP is as
+    small as a lone base's, and none of them couples the level's bases."""
+    N, h = planners.settings.knots, planners.step_s
+    times: Array = t_s + h * np.arange(N + 1, dtype=float)
+    for r in group:
+        assert r.base is not None
+        if r.base.plan is not None:
+            r.future = r.base.plan.positions(times)
+        else:
+            r.future = np.repeat(r.state.position[None], N + 1, axis=0)
+    counts = ReplanCounts()
+    for r in group:
+        counts += _plan_together([r], robots, level, static, t_s, planners, goal_tolerance_m)
+    return counts
+
+
+def _plan_together(
+    group: list[PlanningRobot],
+    robots: list[PlanningRobot],
+    level: int,
+    static: Obstacles,
+    t_s: float,
+    planners: LevelPlanners,
+    goal_tolerance_m: float,
+) -> ReplanCounts:
+    """Plans for ``group``, bases of ``level``, as one problem; counts a failed or relaxed solve.
     Obstacles: the futures of higher levels (their plans, just made, or the predictions of
-    robots that follow chords) and of the level's robots that follow chords."""
+    robots that follow chords) and of the level's other robots (chord predictions, and the
+    plans of bases planned in turn)."""
     s = planners.settings
     N, h = s.knots, planners.step_s
     times: Array = t_s + h * np.arange(N + 1, dtype=float)

@@ -12,6 +12,8 @@ from qpcoord.geometry import Array, closest_on_segments, points_at_arc_lengths
 
 #: The solvers of a level's NLP (see PlannerSettings.nlp_solver).
 NlpSolver = Literal["fatrop", "ipopt"]
+#: How a level of more than ``max_coupled`` bases is planned (see PlannerSettings.large_levels).
+LargeLevels = Literal["sequential", "scp"]
 
 #: A far-away position for unused obstacle slots (m).
 FAR_M = 1e3
@@ -44,8 +46,12 @@ class PlannerSettings:
     #: NLPs), warm-started from the shifted primal-dual solution (kept to compare:
     #: benchmarks/base_planner.py).
     nlp_solver: NlpSolver = "fatrop"
-    #: Levels with more bases than this are planned by SCP, not one NLP (see planning.scp).
+    #: Levels with more bases than this are not planned as one NLP (``large_levels``).
     max_coupled: int = 4
+    #: A larger level: ``sequential``, each base by its own NLP in turn, around the level's
+    #: other bases as planned so far (planning.levels); ``scp``, all of them together by
+    #: sequential convex programming (planning.scp; docs/planner.md compares the two).
+    large_levels: LargeLevels = "sequential"
     #: Penalty per metre of a clearance's slack in a large level's SCP (see planning.scp).
     w_slack: float = 1e3
     #: A base counts as at its goal within this (m; the scenario's ``goal_tolerance``). A large

@@ -114,7 +114,7 @@ class Coordinator:
         self._d_r = m.d_r_for(self.update)
         self._settings = SafetySettings(margin_m=m.safety_margin, lookahead_m=m.safety_lookahead)
         self._planner_settings = PlannerSettings(
-            knots=m.plan_knots, goal_tolerance_m=m.goal_tolerance
+            knots=m.plan_knots, goal_tolerance_m=m.goal_tolerance, large_levels=m.large_levels
         )
         self._static_obstacles = static_planning_obstacles(self.world, self._planner_settings)
         self._ranked = ranked_robots(scenario)

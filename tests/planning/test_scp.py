@@ -1,8 +1,10 @@
 """A large level planned by sequential convex programming, checked against the model, its
-bounds, its clearances and the coupled NLP (Fatrop; the oracle)."""
+bounds, its clearances and the coupled NLP (Fatrop; the oracle); and planned in turn, one NLP
+per base."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import cache
 from typing import Any
 
@@ -17,7 +19,7 @@ from qpcoord.motion.tracked import TrackedBase
 from qpcoord.planning import scp
 from qpcoord.planning.levels import LevelPlanners, PlanningRobot, replan
 from qpcoord.planning.nlp import LevelPlanner
-from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
+from qpcoord.planning.problem import LargeLevels, Obstacles, PlannerSettings, reference_path
 from qpcoord.planning.scp import LevelSCP
 from qpcoord.results.metrics import pair_clearance
 from qpcoord.robots.catalog import CATALOG
@@ -270,18 +272,21 @@ def test_scp_is_deterministic() -> None:
         assert np.array_equal(p.states, q.states) and np.array_equal(p.inputs, q.inputs)
 
 
-def test_a_large_level_is_planned_together_and_kept_apart() -> None:
+@pytest.mark.parametrize("large_levels", ["scp", "sequential"])
+def test_a_large_level_is_planned_and_kept_apart(large_levels: LargeLevels) -> None:
     """Eight bases of one level through the centre at once (above ``max_coupled``): one SCP
-    for all, no failure, every pair apart at every knot, and every base on its way."""
+    for all, or one NLP per base in turn; no failure, every pair apart at every knot, and every
+    base on its way."""
     models, starts, _ = swap(8, radius_m=2.5)
     robots = [
         PlanningRobot(i, 1, m, BaseState(*s), np.stack([s[:2], -s[:2]]), 0.0, base=TrackedBase(m))
         for i, (m, s) in enumerate(zip(models, starts, strict=True))
     ]
-    planners = LevelPlanners(H, BOUNDS, SETTINGS)
+    planners = LevelPlanners(H, BOUNDS, replace(SETTINGS, large_levels=large_levels))
     counts = replan(robots, Obstacles.empty(N), 0.0, planners, 0.1)
     assert counts.failures == 0 and counts.relaxed == 0
-    assert [type(p) for p in planners.planners.values()] == [LevelSCP]
+    kinds = [type(p) for p in planners.planners.values()]
+    assert kinds == ([LevelSCP] if large_levels == "scp" else [LevelPlanner] * 8)
     paths = np.stack([r.base.plan.states[:, :2] for r in robots if r.base and r.base.plan], 1)
     radii = np.array([m.radius_m for m in models])
     assert pair_clearance(paths, radii).min() >= 0.0
@@ -292,10 +297,15 @@ def test_a_large_level_is_planned_together_and_kept_apart() -> None:
     assert np.all(progress > 0.3), progress
 
 
-def test_a_level_of_six_scouts_swapping_across_a_circle_arrives() -> None:
+@pytest.mark.parametrize("large_levels", ["scp", "sequential"])
+def test_a_level_of_six_scouts_swapping_across_a_circle_arrives(large_levels: LargeLevels
+                                                               ) -> None:  # fmt: skip
     """A whole run: six Scouts of one priority level swap across a circle (every chord through
-    the centre), planned by SCP: all arrive, no contact, no failed replan."""
-    row = solve(generated("circle", 6, 0, model="scout2", same_priority=True), "qp").run_row()
+    the centre), planned together by SCP or in turn: all arrive, no contact, no failed
+    replan."""
+    s = generated("circle", 6, 0, model="scout2", same_priority=True)
+    s = s.model_copy(update={"method": s.method.model_copy(update={"large_levels": large_levels})})
+    row = solve(s, "qp").run_row()
     assert row["success"] and row["collisions"] == 0, row
     assert row["solver_failures"] == 0, row
 
