@@ -81,6 +81,7 @@ IPOPT_BASES = 10
 IPOPT_REPLANS = 3
 RUN_FAMILIES = ("circle", "crossing", "corridor")
 RUN_SEEDS = (0, 1, 2)
+LARGE_LEVELS: tuple[LargeLevels, ...] = ("sequential", "scp")
 
 
 def level(bases: int) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -202,7 +203,7 @@ def main() -> None:
     for bases in (5,) if args.quick else (10, 20):
         replans = 2 if args.quick else LEVEL_REPLANS
         cells = []
-        for large_levels in ("sequential", "scp"):
+        for large_levels in LARGE_LEVELS:
             median, largest, counts = level_replans(bases, replans, large_levels)
             cells.append(f"{median:.1f} | {largest:.1f} | {counts.failures}")
         if bases <= IPOPT_BASES:
@@ -224,7 +225,7 @@ def main() -> None:
     for family in RUN_FAMILIES:
         for seed in RUN_SEEDS:
             cells = []
-            for large_levels in ("sequential", "scp"):
+            for large_levels in LARGE_LEVELS:
                 row = level_runs(family, 10, seed, large_levels)
                 cells.append(f"{row['success']} | {row['collisions']} | "
                              f"{row['makespan_s']:.1f} | {row['solver_failures']}")  # fmt: skip

@@ -20,9 +20,10 @@ through one :class:`~qpcoord.run.coordinator.Coordinator`:
 
 Properties (set from an experiment's YAML, read from the group's first member): ``update``,
 ``d_r``, ``way_poses``, ``safety``, ``priority`` (``one_level``, qpcoord's default; ``by_id``:
-the agents' order), the declared uncertainty (``position_uncertainty``,
-``velocity_uncertainty``, ``latency``), and ``max_acceleration`` / ``max_angular_acceleration``
-for agents whose navground kinematics have none (0: the catalog model's).
+the agents' order), ``large_levels`` (``scp`` or ``sequential``), the declared uncertainty
+(``position_uncertainty``, ``velocity_uncertainty``, ``latency``), and ``max_acceleration`` /
+``max_angular_acceleration`` for agents whose navground kinematics have none (0: the catalog
+model's).
 """
 
 from __future__ import annotations
@@ -153,6 +154,7 @@ def scenario_of(members: list[QpcoordBehavior], dt_s: float) -> Scenario:
     tolerance = min(_goal(m)[2] for m in members) * TOLERANCE_SHARE
     method: dict[str, Any] = {
         "update": first.update, "way_poses": int(first.way_poses), "safety": bool(first.safety),
+        "large_levels": first.large_levels,
         "goal_tolerance": tolerance,
         "uncertainty": {"position_m": float(first.position_uncertainty),
                         "velocity_frac": float(first.velocity_uncertainty),
@@ -248,6 +250,7 @@ class QpcoordBehavior(core.Behavior, name="qpcoord"):
         self._way_poses = 20
         self._safety = True
         self._priority = "one_level"
+        self._large_levels = "scp"
         self._position_uncertainty = 0.0
         self._velocity_uncertainty = 0.0
         self._latency = 0.0
@@ -312,6 +315,15 @@ class QpcoordBehavior(core.Behavior, name="qpcoord"):
     @safety.setter
     def safety(self, value: bool) -> None:
         self._safety = value
+
+    @property
+    @core.register("scp", "a level of more than four unicycles: scp (together) or sequential")
+    def large_levels(self) -> str:
+        return self._large_levels
+
+    @large_levels.setter
+    def large_levels(self, value: str) -> None:
+        self._large_levels = value
 
     @property
     @core.register("one_level", "priorities: one_level (all avoid all) or by_id")

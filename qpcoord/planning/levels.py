@@ -126,9 +126,10 @@ def replan(
 ) -> ReplanCounts:
     """New plans for every level's planned bases, in priority order; returns what failed.
 
-    A level of at most ``max_coupled`` bases is one NLP (Fatrop); a larger one is planned base
-    by base in turn, each around the others' latest plans (``large_levels: sequential``), or
-    together by sequential convex programming (``scp``, :mod:`qpcoord.planning.scp`).
+    A level of at most ``max_coupled`` bases is one NLP (Fatrop); a larger one is planned
+    together by sequential convex programming (``large_levels: scp``,
+    :mod:`qpcoord.planning.scp`), or base by base in turn, each around the others' latest plans
+    (``sequential``).
     """
     counts = ReplanCounts()
     for level in sorted({r.priority for r in robots}):

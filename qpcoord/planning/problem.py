@@ -48,10 +48,10 @@ class PlannerSettings:
     nlp_solver: NlpSolver = "fatrop"
     #: Levels with more bases than this are not planned as one NLP (``large_levels``).
     max_coupled: int = 4
-    #: A larger level: ``sequential``, each base by its own NLP in turn, around the level's
-    #: other bases as planned so far (planning.levels); ``scp``, all of them together by
-    #: sequential convex programming (planning.scp; docs/planner.md compares the two).
-    large_levels: LargeLevels = "sequential"
+    #: A larger level: ``scp``, all of them together by sequential convex programming
+    #: (planning.scp); ``sequential``, each base by its own NLP in turn, around the level's
+    #: other bases as planned so far (planning.levels; docs/planner.md compares the two).
+    large_levels: LargeLevels = "scp"
     #: Penalty per metre of a clearance's slack in a large level's SCP (see planning.scp).
     w_slack: float = 1e3
     #: A base counts as at its goal within this (m; the scenario's ``goal_tolerance``). A large

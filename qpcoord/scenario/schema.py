@@ -211,11 +211,11 @@ class Method(Model):
     plan_knots: int = Field(
         40, ge=5, le=MAX_PLAN_KNOTS, description="planning horizon, in sampling times"
     )
-    large_levels: Literal["sequential", "scp"] = Field(
-        "sequential",
-        description="a priority level of more than four CasADi-planned bases: each base by its "
-        "own NLP in turn, around the others' latest plans (sequential), or all together by "
-        "sequential convex programming (scp)",
+    large_levels: Literal["scp", "sequential"] = Field(
+        "scp",
+        description="a priority level of more than four CasADi-planned bases: all together by "
+        "sequential convex programming (scp), or each base by its own NLP in turn, around the "
+        "others' latest plans (sequential: sooner arrivals, longer replans)",
     )
     replan_every: int = Field(5, ge=1, description="sampling times between replans")
     guidance: bool = Field(

@@ -47,7 +47,7 @@ def test_the_behaviour_s_properties_in_an_experiment_reach_its_coordinator() -> 
     group["behavior"] |= {
         "update": "force", "d_r": 0.7, "way_poses": 12, "safety": False, "priority": "by_id",
         "position_uncertainty": 0.02, "velocity_uncertainty": 0.05, "latency": 0.1,
-        "max_acceleration": 1.25, "max_angular_acceleration": 3.5,
+        "max_acceleration": 1.25, "max_angular_acceleration": 3.5, "large_levels": "sequential",
     }  # fmt: skip
     experiment = sim.load_experiment(yaml.safe_dump(data))
     world = sim.World()
@@ -61,6 +61,7 @@ def test_the_behaviour_s_properties_in_an_experiment_reach_its_coordinator() -> 
     method, robots = coordinator.scenario.method, coordinator.scenario.robots
     close = pytest.approx  # navground keeps float properties in single precision
     assert (method.update, method.way_poses, method.safety) == ("force", 12, False)
+    assert method.large_levels == "sequential"
     assert method.d_r == close(0.7)
     bounds = method.uncertainty
     assert (bounds.position_m, bounds.velocity_frac, bounds.latency_s) == close((0.02, 0.05, 0.1))
