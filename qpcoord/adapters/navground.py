@@ -204,9 +204,9 @@ class QpcoordGroup:
 
     def command(self, member: QpcoordBehavior, time_step: SupportsFloat) -> core.Twist2:
         """``member``'s command of this step: a member that has taken its command of the last
-        step starts the next."""
-        self.join(member)
+        step starts the next (a member navground did not prepare joins then)."""
         if id(member) not in self._pending:
+            self.join(member)
             commands = self.compute_cmds(time_step)
             self._pending = {id(m): c for m, c in zip(self.members, commands, strict=True)}
         return self._pending.pop(id(member))

@@ -149,38 +149,25 @@ def _plan_level(
     goal_tolerance_m: float,
 ) -> ReplanCounts:
     """Plans for ``group``, the planned bases of ``level``: together, or for a level of more
-    than ``max_coupled`` bases with ``large_levels: sequential``, in turn."""
+    than ``max_coupled`` bases with ``large_levels: sequential``, in turn -- each base by its
+    own NLP, in index order (one Gauss-Seidel sweep), around the level's other bases as planned
+    so far: those before it by the plans just made, those after it by their last plans
+    (standing where they are before their first). Every NLP is then as small as a lone base's,
+    and none of them couples the level's bases."""
     s = planners.settings
     args = (robots, level, static, t_s, planners, goal_tolerance_m)
     if len(group) <= s.max_coupled or s.large_levels == "scp":
         return _plan_together(group, *args)
-    return _plan_in_turn(group, *args)
-
-
-def _plan_in_turn(
-    group: list[PlanningRobot],
-    robots: list[PlanningRobot],
-    level: int,
-    static: Obstacles,
-    t_s: float,
-    planners: LevelPlanners,
-    goal_tolerance_m: float,
-) -> ReplanCounts:
-    """Each base of a large level by its own NLP, in index order (one Gauss-Seidel sweep), around
-    the level's other bases as planned so far: those before it by the plans just made, those
-    after it by their last plans (standing where they are before their first). Every NLP is as
-    small as a lone base's, and none of them couples the level's bases."""
-    N, h = planners.settings.knots, planners.step_s
-    times: Array = t_s + h * np.arange(N + 1, dtype=float)
+    times: Array = t_s + planners.step_s * np.arange(s.knots + 1, dtype=float)
     for r in group:
         assert r.base is not None
         if r.base.plan is not None:
             r.future = r.base.plan.positions(times)
         else:
-            r.future = np.repeat(r.state.position[None], N + 1, axis=0)
+            r.future = np.repeat(r.state.position[None], s.knots + 1, axis=0)
     counts = ReplanCounts()
     for r in group:
-        counts += _plan_together([r], robots, level, static, t_s, planners, goal_tolerance_m)
+        counts += _plan_together([r], *args)
     return counts
 
 
