@@ -11,6 +11,7 @@ import json
 import signal
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 from qpcoord.errors import ScenarioError, UnsupportedError
 from qpcoord.robots.catalog import CATALOG
@@ -55,9 +56,17 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--model", choices=sorted(CATALOG), help="one model for all (default: mixed)")
-    p.add_argument("--same-priority", action="store_true", help="all priority 1")
+    ranks = p.add_mutually_exclusive_group()
+    ranks.add_argument("--same-priority", action="store_true", help="all priority 1")
+    ranks.add_argument(
+        "--auto-priority", action="store_true", help="all priority auto (longest path first)"
+    )
     p.add_argument(
         "--posts", type=_non_negative_int, default=0, help="round posts to add (default: 0)"
+    )
+    p.add_argument("--racks", metavar="CxR", help="warehouse: rack columns x rows (default: 3x4)")
+    p.add_argument(
+        "--aisle", type=_positive_float, metavar="M", help="warehouse: aisle width (default: 1.6)"
     )
 
     p = sub.add_parser("batch", help="solve every scenario under PATHS and write the tables")
@@ -102,6 +111,12 @@ def _positive_float(text: str) -> float:
     if not value > 0:
         raise argparse.ArgumentTypeError(f"must be positive, got {text}")
     return value
+
+
+def _warehouse_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The warehouse options given on the command line (none: the family's defaults)."""
+    given = {"racks": args.racks, "aisle": args.aisle}
+    return {k: v for k, v in given.items() if v is not None}
 
 
 def _validate(files: Sequence[str]) -> int:
@@ -185,7 +200,9 @@ def _main(args: argparse.Namespace) -> int:
                     args.out,
                     model=args.model,
                     same_priority=args.same_priority,
+                    auto_priority=args.auto_priority,
                     posts=args.posts,
+                    **_warehouse_options(args),
                 )
             except ValueError as err:  # a family that has no room for what was asked
                 print(f"error: {args.family} --robots {args.robots}: {err}", file=sys.stderr)

@@ -145,6 +145,7 @@ def planar_field(near: Surroundings, chord: Chord, goal: Array, radius_m: float,
         disc_headings=disc_headings,
         disc_radii_m=np.concatenate([radii, world.circle_radii_m]),
         polygons=world.polygons,
+        polygon_stack=world.polygon_stack,
         bounds=world.bounds,
         ranges_m=np.concatenate(
             [

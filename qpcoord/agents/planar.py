@@ -207,7 +207,7 @@ class PlanarAgent(ABC):
     @cached_property
     def guidance(self) -> Guidance:
         """Shortest paths among the static obstacles for this robot (built once)."""
-        return Guidance(self.world, self.model.radius_m)
+        return Guidance.shared(self.world, self.model.radius_m)
 
     def shortcut(self, accept: Callable[[Array], bool], slack: float, min_gain_m: float,
                  centres: Array, radii_m: Array) -> bool:  # fmt: skip
@@ -347,7 +347,7 @@ def initial_chord(
     if not method.guidance:
         chord = Chord.straight(start, goal, method.way_poses, modification)
         return chord, world.ranges_along(goal, radius_m, d_r_m)
-    guidance = Guidance(world, radius_m)
+    guidance = Guidance.shared(world, radius_m)
     path = guidance.path(start, goal)
     poses, pinned = guidance.chord_along(path, method.way_poses)
     chord = Chord(poses=poses, modification=modification, pinned=pinned)

@@ -16,10 +16,18 @@ an obstacle than it stands: a robot standing in a gap narrower than the margin a
 back out the way it came, not through the gap's neck. An end that reaches no corner that way (a
 robot pressed against a long wall, far from its ends) steps out to the nearest point of the free
 space first.
+
+The corners and which of them see each other depend on the world and the radius alone: they are
+computed once per guidance, and :meth:`Guidance.shared` hands every robot of one radius in one
+world the same guidance, so that a query tests only the lines from its ends (a warehouse's racks
+have some two hundred corners: twenty thousand corner pairs, against four hundred lines from the
+ends). The graph is built in the same order either way, so the path is the same.
 """
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -42,6 +50,19 @@ CLEARANCE_SLACK_M = 1e-3
 TOLERANCE_M = 1e-7
 #: How far into the margin a chord's leg between two pinned way poses may cut (m).
 PIN_CUT_M = GUIDANCE_MARGIN_M / 2
+#: Shared guidances kept (:meth:`Guidance.shared`), most recently used last.
+SHARED_KEPT = 32
+_SHARED: OrderedDict[tuple[str, float, float], Guidance] = OrderedDict()
+
+
+def world_key(world: StaticWorld) -> str:
+    """A digest of everything a guidance is built from: the static obstacles and walls."""
+    digest = hashlib.sha256()
+    for part in (world.circle_centres, world.circle_radii_m, world.bounds, *world.polygons):
+        array = np.ascontiguousarray(part, float)
+        digest.update(str(array.shape).encode())
+        digest.update(array.tobytes())
+    return digest.hexdigest()
 
 
 @dataclass(frozen=True)
@@ -51,6 +72,23 @@ class Guidance:
     world: StaticWorld
     radius_m: float
     margin_m: float = GUIDANCE_MARGIN_M
+
+    @classmethod
+    def shared(
+        cls, world: StaticWorld, radius_m: float, margin_m: float = GUIDANCE_MARGIN_M
+    ) -> Guidance:
+        """The guidance for ``radius_m`` in ``world``, one per world content and radius in a
+        process (the least recently used beyond :data:`SHARED_KEPT` are let go): its free
+        space and corner graph are built once for every robot of that radius and every query.
+        """
+        key = (world_key(world), float(radius_m), float(margin_m))
+        found = _SHARED.get(key)
+        if found is None:
+            found = _SHARED[key] = cls(world, float(radius_m), float(margin_m))
+            while len(_SHARED) > SHARED_KEPT:
+                _SHARED.popitem(last=False)
+        _SHARED.move_to_end(key)
+        return found
 
     def _grown(self, extra_m: float) -> shapely.Geometry:
         grow = self.radius_m + extra_m
@@ -89,6 +127,22 @@ class Guidance:
         corners = np.concatenate(points)
         return np.asarray(corners[shapely.covers(self.free, shapely.points(corners))])
 
+    @cached_property
+    def _corner_edges(self) -> list[tuple[int, int, float]]:
+        """The visibility graph's edges between corners ``(i, j, length)``, ``i < j`` in the
+        order :meth:`_search` adds them (corner indices from 0)."""
+        corners = self.corners
+        pairs = [(i, j) for i in range(len(corners)) for j in range(i + 1, len(corners))]
+        if not pairs:
+            return []
+        lines = shapely.linestrings([[corners[i], corners[j]] for i, j in pairs])
+        visible = shapely.covers(self.free, lines)
+        return [
+            (i, j, float(np.linalg.norm(corners[i] - corners[j])))
+            for (i, j), ok in zip(pairs, visible, strict=True)
+            if ok
+        ]
+
     def _visible(self, a: Array, b: Array, free: shapely.Geometry) -> bool:
         return bool(free.covers(LineString([a, b])))
 
@@ -109,21 +163,23 @@ class Guidance:
         # it, no closer to an obstacle than they stand.
         loose = free.union(self._ends_region(start, goal))
         shapely.prepare(loose)  # asked whether it covers each line from an end
-        found = self._search([start, goal, *self.corners], free, loose)
+        found = self._search([start, goal], free, loose)
         if found is None and (exits := self._exits(start, goal)):
             # An end in the margin that reaches no corner (a robot pressed against a long
             # wall) steps out to the free space first.
-            found = self._search([start, goal, *exits, *self.corners], free, loose)
+            found = self._search([start, goal, *exits], free, loose)
         return found
 
-    @staticmethod
     def _search(
-        nodes: list[Array], free: shapely.Geometry, loose: shapely.Geometry
+        self, heads: list[Array], free: shapely.Geometry, loose: shapely.Geometry
     ) -> Array | None:
-        """A* on the visibility graph of ``nodes`` from the first to the second: edges in
-        ``free``, or in ``loose`` for those at an end."""
+        """A* from the first of ``heads`` to the second on the visibility graph of ``heads``
+        and the corners: edges in ``free``, or in ``loose`` for those at an end (the first
+        two). The corners' edges among themselves are :attr:`_corner_edges`."""
+        nodes = [*heads, *self.corners]
+        m = len(heads)
         graph = nx.Graph()
-        pairs = [(i, j) for i in range(len(nodes)) for j in range(i + 1, len(nodes))]
+        pairs = [(i, j) for i in range(m) for j in range(i + 1, len(nodes))]
         lines = shapely.linestrings([[nodes[i], nodes[j]] for i, j in pairs])
         from_ends = np.array([i < 2 for i, _ in pairs])
         visible = np.empty(len(pairs), bool)
@@ -132,6 +188,7 @@ class Guidance:
         for (i, j), ok in zip(pairs, visible, strict=True):
             if ok:
                 graph.add_edge(i, j, weight=float(np.linalg.norm(nodes[i] - nodes[j])))
+        graph.add_weighted_edges_from((i + m, j + m, w) for i, j, w in self._corner_edges)
         if 0 not in graph or 1 not in graph:
             return None
         try:

@@ -39,7 +39,7 @@ def guided_length_m(
     world: StaticWorld, radius_m: float, start: np.ndarray, goal: np.ndarray
 ) -> float:
     """Length of the shortest path among the static obstacles grown by ``radius_m``."""
-    return polyline_length(Guidance(world, radius_m).path(start, goal))
+    return polyline_length(Guidance.shared(world, radius_m).path(start, goal))
 
 
 def resolve_priorities(scenario: Scenario, world: StaticWorld) -> Scenario:

@@ -45,9 +45,15 @@ exactly linear).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from qpcoord.geometry import Array, polygon_distance
+from qpcoord.geometry import Array
+from qpcoord.world.polygon_clearance import polygon_clearance
+
+if TYPE_CHECKING:
+    from qpcoord.world.static import StaticWorld
 
 
 def closing_speed_limit(gap_m: Array | float, brake_mps2: Array | float, dt_s: float) -> Array:
@@ -97,12 +103,12 @@ def disc_normals(points: Array, centres: Array) -> tuple[Array, Array]:
     return dist, n
 
 
-def polygon_normals(points: Array, vertices: Array) -> tuple[Array, Array]:
-    """Signed distance (N,) to a polygon and the unit normal (N, 2) pointing away from it."""
-    d, closest = polygon_distance(points, vertices)
-    rel = points - closest
-    n = rel / np.maximum(np.linalg.norm(rel, axis=1), 1e-12)[:, None]
-    return d, np.where((d < 0)[:, None], -n, n)
+def polygon_normals(points: Array, world: StaticWorld) -> tuple[Array, Array]:
+    """Signed distance (N, P) to each of the world's polygons and the unit normals (N, P, 2)
+    pointing away from them (``+y`` on a boundary), in one compiled pass
+    (:func:`~qpcoord.world.polygon_clearance.polygon_clearance`)."""
+    vertices, offsets = world.polygon_stack
+    return polygon_clearance(np.ascontiguousarray(points, float), vertices, offsets, 0.0)
 
 
 def wall_rows(points: Array, bounds: Array) -> tuple[Array, Array]:

@@ -189,9 +189,10 @@ def barrier_rows(bodies: Sequence[SafetyBody], world: StaticWorld, dt_s: float,
         for k, radius_k in enumerate(world.circle_radii_m):
             obstacle(k, dist[:, k] - radius_k - rho, normals[:, k])
     first = world.circle_radii_m.size
-    for k, vertices in enumerate(world.polygons):
-        d, n = polygon_normals(P, vertices)
-        obstacle(first + k, d - rho, n)
+    if world.polygons:
+        d, n = polygon_normals(P, world)
+        for k in range(len(world.polygons)):
+            obstacle(first + k, d[:, k] - rho, n[:, k])
     first += len(world.polygons)
     gaps, wall_n = wall_rows(P, world.bounds)
     for k in range(4):

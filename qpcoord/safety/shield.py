@@ -192,10 +192,10 @@ def static_normals(points: Array, world: StaticWorld) -> tuple[Array, Array]:
         dist, n = disc_normals(points, world.circle_centres)
         gaps.append(dist - world.circle_radii_m[None])
         normals.append(n)
-    for vertices in world.polygons:
-        d, n = polygon_normals(points, vertices)
-        gaps.append(d[:, None])
-        normals.append(n[:, None])
+    if world.polygons:
+        d, n = polygon_normals(points, world)
+        gaps.append(d)
+        normals.append(n)
     wall_gaps, wall_n = wall_rows(points, world.bounds)
     gaps.append(wall_gaps)
     normals.append(np.broadcast_to(wall_n[None], (points.shape[0], 4, 2)))

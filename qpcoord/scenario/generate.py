@@ -12,8 +12,13 @@ goal footprint, and every gap between two posts, or a post and a wall, lets the 
 through with ``GAP_M`` to spare; posts that find no such place are an error, not a scene
 without a way through (a corridor has room for one or two). Fewer posts are the first of more.
 
+* ``warehouse``: racks in columns and rows with narrow aisles, robots crossing from both ends
+  to aisles and staging slots on the far side (:mod:`qpcoord.scenario.warehouse`; ``racks``
+  and ``aisle`` shape it).
+
 Models cycle through the catalog unless ``model`` names one (``xavier`` gives holonomic
-scenarios, as ORCA needs). Priorities are 1..N by index, or all 1 with ``same_priority``. Every
+scenarios, as ORCA needs; a warehouse cycles through the bases only). Priorities are 1..N by
+index, all 1 with ``same_priority``, or ``auto`` (the ordering rule) with ``auto_priority``. Every
 scenario is validated before it is returned; the circle radius, stream spacing and box size grow
 with N so that starts never overlap.
 """
@@ -30,8 +35,9 @@ from shapely.geometry import Point, Polygon
 from qpcoord.robots.catalog import CATALOG
 from qpcoord.scenario import Scenario, parse_scenario
 from qpcoord.scenario.schema import PAPER_D_R_M
+from qpcoord.scenario.warehouse import RACK_HEIGHT_M, WAREHOUSE_MODELS, parse_racks, warehouse
 
-FAMILIES = ("circle", "crossing", "corridor", "random")
+FAMILIES = ("circle", "crossing", "corridor", "random", "warehouse")
 #: Models a mixed family cycles through.
 MIXED_MODELS = ("xavier", "scout2", "peoplebot", "bullwinkle")
 #: Free space kept between two footprints at start and at goal (m): the paper's repulsion range
@@ -41,6 +47,9 @@ GAP_M = PAPER_D_R_M
 MARGIN_M = 1.5
 #: Radii of generated posts (m).
 POST_RADII_M = (0.2, 0.5)
+#: A warehouse's racks (columns x rows) and aisle width (m) unless asked otherwise.
+DEFAULT_RACKS = "3x4"
+DEFAULT_AISLE_M = 1.6
 #: Random draws per post before the generator gives up on placing it.
 POST_ATTEMPTS = 2000
 
@@ -149,10 +158,15 @@ def generate(
     *,
     model: str | None = None,
     same_priority: bool = False,
+    auto_priority: bool = False,
     posts: int = 0,
+    racks: str | None = None,
+    aisle: float | None = None,
 ) -> dict[str, Any]:
-    """The scenario mapping of one family member (validated), with ``posts`` posts."""
-    if family not in LAYOUTS:
+    """The scenario mapping of one family member (validated), with ``posts`` posts; ``racks``
+    (``COLUMNSxROWS``, default ``DEFAULT_RACKS``) and ``aisle`` (m, default
+    ``DEFAULT_AISLE_M``) shape a warehouse and nothing else."""
+    if family not in FAMILIES:
         raise ValueError(f"unknown family {family!r} (known: {', '.join(FAMILIES)})")
     if robots < 1:
         raise ValueError(f"need at least one robot, got {robots}")
@@ -160,51 +174,52 @@ def generate(
         raise ValueError(f"the number of posts must be >= 0, got {posts}")
     if model is not None and model not in CATALOG:
         raise ValueError(f"unknown model {model!r} (known: {', '.join(sorted(CATALOG))})")
+    if same_priority and auto_priority:
+        raise ValueError("same_priority and auto_priority exclude each other")
+    if family != "warehouse" and (racks is not None or aisle is not None):
+        raise ValueError("racks and aisle shape a warehouse only")
     rng = np.random.default_rng(seed)
-    models = _models(robots, model)
-    starts, goals = LAYOUTS[family](robots, rng, models)
-    extent = float(np.abs(np.concatenate([starts, goals])).max()) + MARGIN_M
+    name, description = f"{family}-n{robots}-s{seed}", f"generated: {family}, {robots} robots"
+    if family == "warehouse":
+        models = [model] * robots if model else _cycle(WAREHOUSE_MODELS, robots)
+        columns, rows = parse_racks(racks or DEFAULT_RACKS)
+        aisle = DEFAULT_AISLE_M if aisle is None else aisle
+        starts, goals, shelves, bounds = warehouse(
+            robots, seed, racks=(columns, rows), aisle_m=aisle, models=models, gap_m=GAP_M
+        )
+        world: dict[str, Any] = {
+            "bounds": bounds,
+            "obstacles": [{"polygon": p, "height": RACK_HEIGHT_M} for p in shelves],
+        }
+        name = f"warehouse-{columns}x{rows}-a{round(aisle * 100)}-n{robots}-s{seed}"
+        description = (
+            f"generated: warehouse, {columns}x{rows} racks, aisles {aisle:g} m, {robots} robots"
+        )
+    else:
+        models = _models(robots, model)
+        starts, goals = LAYOUTS[family](robots, rng, models)
+        extent = float(np.abs(np.concatenate([starts, goals])).max()) + MARGIN_M
+        world = {"bounds": [-extent, -extent, extent, extent]}
+        if family == "corridor":
+            world["obstacles"] = _corridor_walls(starts, models, extent)
     headings = np.arctan2(goals[:, 1] - starts[:, 1], goals[:, 0] - starts[:, 0])
+    if family == "warehouse":  # along the aisles, the way the robot travels
+        headings = np.where(goals[:, 0] >= starts[:, 0], 0.0, np.pi)
     longest = float(np.linalg.norm(goals - starts, axis=1).max())
     slowest = min(CATALOG[m].v_max_mps for m in models)
     entries = []
     for i in range(robots):
         th = round(float(headings[i]), 4)
+        priority: int | str = "auto" if auto_priority else 1 if same_priority else i + 1
         entries.append(
             {
                 "name": f"r{i:03d}",
                 "model": models[i],
-                "priority": 1 if same_priority else i + 1,
+                "priority": priority,
                 "start": [round(float(starts[i, 0]), 3), round(float(starts[i, 1]), 3), th],
                 "goal": [round(float(goals[i, 0]), 3), round(float(goals[i, 1]), 3), th],
             }
         )
-    world: dict[str, Any] = {"bounds": [-extent, -extent, extent, extent]}
-    if family == "corridor":
-        width = (
-            float(np.abs(starts[:, 1]).max())
-            + CATALOG[max(models, key=lambda m: CATALOG[m].radius_m)].radius_m
-            + 1.2
-        )
-        world["obstacles"] = [
-            {
-                "polygon": [
-                    [-extent + 2.0, width],
-                    [extent - 2.0, width],
-                    [extent - 2.0, width + 0.5],
-                    [-extent + 2.0, width + 0.5],
-                ]
-            },
-            {
-                "polygon": [
-                    [-extent + 2.0, -width - 0.5],
-                    [extent - 2.0, -width - 0.5],
-                    [extent - 2.0, -width],
-                    [-extent + 2.0, -width],
-                ]
-            },
-        ]
-    name, description = f"{family}-n{robots}-s{seed}", f"generated: {family}, {robots} robots"
     if posts:
         walls = [Polygon(o["polygon"]) for o in world.get("obstacles", [])]
         placed = _posts(posts, seed, np.concatenate([starts, goals]), models, walls)
@@ -223,6 +238,25 @@ def generate(
     return data
 
 
+def _cycle(models: tuple[str, ...], n: int) -> list[str]:
+    return [models[i % len(models)] for i in range(n)]
+
+
+def _corridor_walls(starts: np.ndarray, models: list[str], extent: float) -> list[dict[str, Any]]:
+    """The corridor's two walls, 1.2 m beyond the widest robot of the outer lanes."""
+    widest = CATALOG[max(models, key=lambda m: CATALOG[m].radius_m)].radius_m
+    width = float(np.abs(starts[:, 1]).max()) + widest + 1.2
+    inner, outer = extent - 2.0, -extent + 2.0
+    return [
+        {"polygon": [[outer, width], [inner, width], [inner, width + 0.5], [outer, width + 0.5]]},
+        {
+            "polygon": [
+                [outer, -width - 0.5], [inner, -width - 0.5], [inner, -width], [outer, -width],
+            ]
+        },
+    ]  # fmt: skip
+
+
 def write(family: str, robots: int, seed: int, out_dir: str | Path, **kwargs: Any) -> Path:
     """Write one generated scenario file and return its path."""
     data = generate(family, robots, seed, **kwargs)
@@ -231,7 +265,10 @@ def write(family: str, robots: int, seed: int, out_dir: str | Path, **kwargs: An
     options = (
         (f" --model {kwargs['model']}" if kwargs.get("model") else "")
         + (" --same-priority" if kwargs.get("same_priority") else "")
+        + (" --auto-priority" if kwargs.get("auto_priority") else "")
         + (f" --posts {kwargs['posts']}" if kwargs.get("posts") else "")
+        + (f" --racks {kwargs['racks']}" if kwargs.get("racks") else "")
+        + (f" --aisle {kwargs['aisle']:g}" if kwargs.get("aisle") else "")
     )
     header = f"# qpcoord generate {family} --robots {robots} --seed {seed}{options}\n"
     body = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)

@@ -25,8 +25,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from qpcoord.geometry import EPS_LENGTH_M, Array, polygon_distance, unit
+from qpcoord.geometry import EPS_LENGTH_M, Array, Index
 from qpcoord.world.disc_clearance import disc_clearance
+from qpcoord.world.polygon_clearance import polygon_clearance, stacked
 
 #: The headings :func:`disc_clearance` is handed when it pushes nothing aside.
 _NO_HEADINGS = np.zeros((0, 0, 2))
@@ -48,6 +49,8 @@ class ObstacleField:
         bounds: ``(xmin, ymin, xmax, ymax)`` walls the robot must stay inside, or ``None``.
         ranges_m: repulsion range per obstacle, in :meth:`clearance`'s column order (discs,
             polygons, then the four walls), or ``None`` for the scenario's ``d_r`` everywhere.
+        polygon_stack: ``polygons`` stacked for the compiled pass
+            (:func:`~qpcoord.world.polygon_clearance.stacked`), or ``None``: stacked per call.
     """
 
     disc_centres: Array = field(default_factory=lambda: np.zeros((0, 2)))
@@ -56,6 +59,7 @@ class ObstacleField:
     bounds: Array | None = None
     ranges_m: Array | None = None
     disc_headings: Array | None = None
+    polygon_stack: tuple[Array, Index] | None = None
 
     def ranges(self, d_r_m: float) -> Array:
         """The repulsion range of every obstacle: (K,)."""
@@ -88,15 +92,14 @@ class ObstacleField:
         )  # fmt: skip
         if not self.polygons:
             return d, n
-        ds, ns = [d[:, :K]], [n[:, :K]]
-        for vertices in self.polygons:
-            distance, closest = polygon_distance(points, vertices)
-            away = unit(points - closest)
-            # Inside the polygon the way out is toward the closest boundary point.
-            away = np.where((distance < 0)[:, None], -away, away)
-            ds.append((distance - radius_m)[:, None])
-            ns.append(away[:, None, :])
-        return np.concatenate([*ds, d[:, K:]], axis=1), np.concatenate([*ns, n[:, K:]], axis=1)
+        vertices, offsets = self.polygon_stack or stacked(self.polygons)
+        dp, np_ = polygon_clearance(
+            np.ascontiguousarray(points, float), vertices, offsets, radius_m
+        )
+        return (
+            np.concatenate([d[:, :K], dp, d[:, K:]], axis=1),
+            np.concatenate([n[:, :K], np_, n[:, K:]], axis=1),
+        )
 
 
 def aside(normal: Array, heading: Array) -> Array:

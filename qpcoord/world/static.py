@@ -8,13 +8,15 @@ footprints extruded to their ``height``), the level planner and the metrics.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from qpcoord.geometry import Array, polyline_length, resample
+from qpcoord.geometry import Array, Index, polyline_length, resample
 from qpcoord.world.obstacles import ObstacleField
 from qpcoord.world.obstacles3d import ObstacleField3D
+from qpcoord.world.polygon_clearance import stacked
 
 if TYPE_CHECKING:
     from qpcoord.scenario.schema import World
@@ -69,6 +71,11 @@ class StaticWorld:
             ),
         )
 
+    @cached_property
+    def polygon_stack(self) -> tuple[Array, Index]:
+        """The polygons stacked for the compiled clearance pass (built once)."""
+        return stacked(self.polygons)
+
     def planar_field(self) -> ObstacleField:
         """The static obstacles and walls as a planar field (ranges: the scenario's ``d_r``)."""
         return ObstacleField(
@@ -76,6 +83,7 @@ class StaticWorld:
             disc_radii_m=self.circle_radii_m,
             polygons=self.polygons,
             bounds=self.bounds,
+            polygon_stack=self.polygon_stack,
         )
 
     def field_3d(self) -> ObstacleField3D:

@@ -205,3 +205,43 @@ def test_no_pins_on_a_detour_from_a_robot_pressed_against_a_wall() -> None:
     assert not guidance.pins(detour).any()
     through = guidance.path(start, np.array([-face + 0.02, -3.0]))
     assert guidance.pins(through).any()
+
+
+def _all_pairs_path(guidance: Guidance, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """The shortest path on the visibility graph of the ends and the corners, every pair
+    tested (no shared corner graph): what :meth:`Guidance.route` must find for ends in free
+    space."""
+    import networkx as nx
+    import shapely
+
+    nodes = [start, goal, *guidance.corners]
+    graph = nx.Graph()
+    for i in range(len(nodes)):
+        for j in range(i + 1, len(nodes)):
+            if guidance.free.covers(shapely.LineString([nodes[i], nodes[j]])):
+                graph.add_edge(i, j, weight=float(np.linalg.norm(nodes[i] - nodes[j])))
+    route = nx.astar_path(graph, 0, 1, heuristic=lambda u, v: float(
+        np.linalg.norm(nodes[u] - nodes[v])), weight="weight")  # fmt: skip
+    return np.array([nodes[k] for k in route])
+
+
+def test_the_shared_corner_graph_gives_the_all_pairs_shortest_path() -> None:
+    """In a warehouse (racks: corners that see each other across aisles), every robot's path
+    from the guidance one world and radius share is the one every pair tested finds, and the
+    shared guidance is one object per world content and radius."""
+    from qpcoord.planning.guidance import world_key
+    from qpcoord.scenario.generate import scenario as generated
+
+    spec = generated("warehouse", 10, 4, racks="2x3", aisle=1.5)
+    static = StaticWorld.from_spec(spec.world)
+    guidance = Guidance.shared(static, R)
+    assert Guidance.shared(StaticWorld.from_spec(spec.world), R) is guidance
+    assert Guidance.shared(static, 0.205) is not guidance
+    assert world_key(static) != world_key(static.with_discs(np.zeros((1, 2)), np.array([0.1])))
+    turns = 0
+    for robot in spec.robots:
+        start, goal = np.array(robot.start.base[:2]), np.array(robot.goal.base[:2])
+        path = guidance.path(start, goal)
+        turns += path.shape[0] > 2  # around racks, not straight along an aisle
+        np.testing.assert_array_equal(path, _all_pairs_path(guidance, start, goal))
+    assert turns >= len(spec.robots) // 2

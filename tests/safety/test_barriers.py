@@ -22,6 +22,8 @@ from qpcoord.safety.bodies import (
     unicycle_body,
     unicycle_input_bounds,
 )
+from qpcoord.scenario.schema import World
+from qpcoord.world.static import StaticWorld
 
 DT = 0.1
 
@@ -77,11 +79,12 @@ def test_a_robot_approaching_the_walls() -> None:
 
 
 def test_a_polygon_corner_repels_along_the_diagonal() -> None:
-    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    d, n = polygon_normals(np.array([[1.3, 1.4], [0.5, 0.4]]), square)
-    np.testing.assert_allclose(d[0], 0.5)
-    np.testing.assert_allclose(n[0], [0.6, 0.8])
-    assert d[1] == pytest.approx(-0.4) and n[1] == pytest.approx([0.0, -1.0])  # inside: out
+    square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    spec = World.model_validate({"bounds": [-5, -5, 5, 5], "obstacles": [{"polygon": square}]})
+    d, n = polygon_normals(np.array([[1.3, 1.4], [0.5, 0.4]]), StaticWorld.from_spec(spec))
+    np.testing.assert_allclose(d[0, 0], 0.5)
+    np.testing.assert_allclose(n[0, 0], [0.6, 0.8])
+    assert d[1, 0] == pytest.approx(-0.4) and n[1, 0] == pytest.approx([0.0, -1.0])  # inside
 
 
 def test_the_inscribed_polygon_stays_inside_its_disc() -> None:

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from qpcoord.geometry import norms, unit_given
+from qpcoord.geometry import norms, polygon_distance, unit, unit_given
 from qpcoord.world.obstacles import ObstacleField, aside
+from qpcoord.world.polygon_clearance import stacked
 
 EAST = np.array([1.0, 0.0])
 
@@ -120,3 +121,54 @@ def test_compiled_disc_clearance_is_the_vectorised_one_bit_for_bit() -> None:
                 assert d[:, -4:].tobytes() == walls_d.tobytes()
                 assert n[:, -4:].tobytes() == np.ascontiguousarray(walls_n).tobytes()
             assert d.shape[1] == K + len(polygons) + (4 if box is not None else 0)
+
+
+def _numpy_polygon_columns(
+    points: np.ndarray, polygons: tuple[np.ndarray, ...], radius: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The polygons' columns as numpy computes them: :func:`polygon_distance`, then
+    :func:`unit` of ``p - q``, reversed where the signed distance is negative."""
+    ds, ns = [], []
+    for vertices in polygons:
+        distance, closest = polygon_distance(points, vertices)
+        away = unit(points - closest)
+        away = np.where((distance < 0)[:, None], -away, away)
+        ds.append((distance - radius)[:, None])
+        ns.append(away[:, None, :])
+    return np.concatenate(ds, axis=1), np.concatenate(ns, axis=1)
+
+
+def test_compiled_polygon_clearance_is_numpy_s_bit_for_bit() -> None:
+    """The polygons' columns against :func:`polygon_distance` and :func:`unit`: random convex
+    and non-convex polygons (a U), random points inside and outside, points on vertices and on
+    edges (distance zero: the +y fallback, not reversed), points level with a vertex (the
+    even-odd rule's horizontal edges)."""
+    rng = np.random.default_rng(9)
+    u_shape = np.array([[0, 0], [3, 0], [3, 2], [2, 2], [2, 1], [1, 1], [1, 2], [0, 2]], float)
+    for _ in range(300):
+        polygons = []
+        for _ in range(int(rng.integers(1, 6))):
+            if rng.random() < 0.3:
+                polygons.append(u_shape + rng.normal(scale=2.0, size=2))
+                continue
+            angles = np.sort(rng.uniform(0, 2 * np.pi, int(rng.integers(3, 8))))
+            radii = rng.uniform(0.3, 1.5)
+            polygons.append(rng.normal(scale=2.0, size=2) + radii * np.stack(
+                [np.cos(angles), np.sin(angles)], 1))  # fmt: skip
+        N = int(rng.integers(1, 30))
+        points = rng.normal(scale=2.5, size=(N, 2))
+        edge = polygons[0]
+        points[0] = edge[0]  # on a vertex
+        if N > 1:
+            points[1] = 0.5 * (edge[0] + edge[1])  # on an edge
+        if N > 2:
+            points[2] = (edge[0, 0] - 1.0, edge[0, 1])  # level with a vertex
+        field = ObstacleField(polygons=tuple(polygons))
+        d, n = field.clearance(points, 0.25)
+        want_d, want_n = _numpy_polygon_columns(points, tuple(polygons), 0.25)
+        assert d.tobytes() == want_d.tobytes()
+        assert n.tobytes() == want_n.tobytes()
+        stacked_field = ObstacleField(
+            polygons=tuple(polygons), polygon_stack=stacked(tuple(polygons))
+        )
+        assert stacked_field.clearance(points, 0.25)[0].tobytes() == want_d.tobytes()
