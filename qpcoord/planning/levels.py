@@ -22,7 +22,7 @@ from qpcoord.geometry import Array, first_point_beyond
 from qpcoord.motion.base import BaseState
 from qpcoord.motion.plan import Plan
 from qpcoord.motion.tracked import TrackedBase
-from qpcoord.planning.problem import Obstacles, PlannerSettings, reference_path
+from qpcoord.planning.problem import Obstacles, PlannerSettings, convex_pieces, reference_path
 from qpcoord.robots.model import RobotModel
 from qpcoord.world.static import StaticWorld
 
@@ -197,6 +197,7 @@ def _plan_together(
         np.concatenate([static.paths, *[f[None] for f, _ in futures]]),
         np.concatenate([static.radii_m, [radius for _, radius in futures]]),
         static.edges,
+        static.pieces,
     )
     refs = np.stack(
         [
@@ -236,7 +237,8 @@ def _plan_together(
 
 
 def static_planning_obstacles(world: StaticWorld, settings: PlannerSettings) -> Obstacles:
-    """Static discs as obstacle slots that stand still, and every polygon's edges."""
+    """Static discs as obstacle slots that stand still, every polygon's edges, and in a world
+    of more than ``max_exact_polygons`` polygons their convex pieces (the level NLP's rows)."""
     knots = settings.knots
     centres = np.asarray(world.circle_centres, dtype=float).reshape(-1, 2)
     paths = np.repeat(centres[:, None, :], knots + 1, axis=1)
@@ -245,4 +247,5 @@ def static_planning_obstacles(world: StaticWorld, settings: PlannerSettings) -> 
         paths,
         np.asarray(world.circle_radii_m, dtype=float),
         np.concatenate(edges) if edges else np.zeros((0, 2, 2)),
+        convex_pieces(world.polygons) if len(world.polygons) > settings.max_exact_polygons else (),
     )

@@ -21,8 +21,22 @@ For every robot ``i`` and knot ``k``:
 * clearance :math:`|p_{ik} - c_e(p_{ik})|^2 \ge (r_i + m)^2` to every edge slot ``e``, a
   static polygon's edge ``a_e b_e`` with :math:`c_e(p) = a_e + \mathrm{clamp}_{[0,1]}
   ((p - a_e)\cdot(b_e - a_e) / |b_e - a_e|^2)(b_e - a_e)` its closest point (a function of ``p``
-  with a continuous gradient). Knots are at most :math:`v_{max} h < 2 (r_i + m)` apart, so a
-  plan whose knots all keep off the edges cannot step through one into the polygon;
+  with a continuous gradient): the exact clearance, one non-smooth row per edge. In a world of
+  more than ``max_exact_polygons`` polygons (a warehouse's racks: tens of edges within reach,
+  each a row per knot and base, and solves five times slower) instead:
+* clearance :math:`n_{ike} \cdot p_{ik} - c_{ike} \ge r_i + m` to every piece slot ``e``, a
+  convex piece of the static polygons (a convex polygon whole, a non-convex one's edges,
+  :func:`~qpcoord.planning.problem.convex_pieces`): the half-plane through the piece's point
+  closest to the knot's reference point, facing it
+  (:meth:`~qpcoord.planning.problem.Obstacles.planes`). The piece lies wholly behind it, so
+  the row is a linear, conservative form of the clearance, one per piece rather than one
+  non-smooth row per edge, and the plan keeps to the side of every piece the chord takes (the
+  guidance chose it); planes from the previous plan would hold a plan to its own side of a
+  rack for good, whatever the chord. A solve that falls short of a clearance (a reference that
+  clips a corner gives planes no plan can keep) is solved again, up to ``PLANE_ROUNDS`` times,
+  behind the planes of the plan it found. Knots are at most :math:`v_{max} h < 2 (r_i + m)`
+  apart, so a plan whose knots all keep off the edges, or in front of their planes, cannot
+  step through a polygon;
 * cost :math:`\sum_k w_{ref} |p_{ik} - c_{ik}|^2 + w_{\Delta v} \Delta v_k^2 +
   w_{\Delta\omega} \Delta\omega_k^2 + w_{goal} |p_{iN} - c_{iN}|^2 +
   w_\theta (1 - \cos(\theta_{iN} - \theta_{goal}))`, where :math:`c_{ik}` is the robot's elastic
@@ -60,8 +74,8 @@ starts Fatrop cannot. A plan whose slacks exceed :data:`RELAXED_SLACK` is report
 Only obstacles within reach of the horizon take slots
 (:meth:`~qpcoord.planning.problem.Obstacles.reachable`: what the robots' top speeds can bring
 them to); a planner with too few slots for them is rebuilt with twice as many, up to
-``max_obstacle_slots`` and ``max_edge_slots``, beyond which the farthest are left out and
-counted in ``planner_obstacles_dropped``.
+``max_obstacle_slots``, ``max_edge_slots`` and ``max_piece_slots``, beyond which the farthest
+are left out and counted in ``planner_obstacles_dropped``.
 
 Each solver is built once per shape (models of the level, ``N``, obstacle slots), with
 ``expand=True`` and parameters for everything that changes, and shared by every planner of that
@@ -78,7 +92,7 @@ import time
 from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cache
+from functools import cache, partial
 from typing import Any, TypeVar
 
 import casadi as ca
@@ -105,6 +119,10 @@ MARGIN_GIVE_M = 1e-3
 SLACK_WEIGHT = 1e3
 #: A relaxed plan's slacks up to this (m^2) keep the clearances: the solver's own tolerance.
 RELAXED_SLACK = 1e-5
+#: An attempt of a solve: its solver's name, its guess and its initial multipliers.
+_Attempt = tuple[str, Callable[[], list[tuple[Array, Array]]], tuple[Array, Array] | None]
+#: Solves again behind the half-planes of a plan that fell short of a clearance (``solve``).
+PLANE_ROUNDS = 2
 #: A stage's state per base: position, heading and the previous control (v, omega).
 STATE = 5
 #: A stage's controls per base.
@@ -280,7 +298,8 @@ class _Symbols:
     """A level NLP's CasADi symbols. Stage ``k``: every base's (x, y, theta, v_prev,
     omega_prev) ``S[k]``, then (k < N) its (v, omega) ``U[k]``, then (k >= 1, soft) its slack
     ``L[k]``; the parameters: the start, the references, the goal heading with its weight
-    switch, the disc and edge slots and every clearance's margin (:meth:`LevelPlanner.margins`)."""
+    switch, the disc slots, the pieces' half-planes per knot and every clearance's margin
+    (:meth:`LevelPlanner.margins`)."""
 
     S: list[Any]
     U: list[Any]
@@ -292,13 +311,16 @@ class _Symbols:
     obs: list[Any]
     obs_r: Any
     edges: list[Any]
+    planes: list[Any]
     disc_m: Any
     edge_m: Any
+    piece_m: Any
     pair_m: Any
 
     @classmethod
-    def of(cls, knots: int, slots: int, edge_slots: int, robots: int) -> _Symbols:
-        N, K, E, R = knots, slots, edge_slots, robots
+    def of(cls, knots: int, slots: int, edge_slots: int, piece_slots: int, robots: int
+           ) -> _Symbols:  # fmt: skip
+        N, K, E, P, R = knots, slots, edge_slots, piece_slots, robots
         return cls(
             S=[ca.SX.sym(f"S{k}", STATE, R) for k in range(N + 1)],
             U=[ca.SX.sym(f"U{k}", CONTROLS, R) for k in range(N)],
@@ -310,8 +332,11 @@ class _Symbols:
             obs=[ca.SX.sym(f"obs{k}", 2, N + 1) for k in range(K)],
             obs_r=ca.SX.sym("obs_r", K),
             edges=[ca.SX.sym(f"edge{e}", 4) for e in range(E)],  # a_x, a_y, b_x, b_y
+            # Knot k's half-planes (n_x, n_y, c) of every base and piece slot, k = 1..N.
+            planes=[ca.SX.sym(f"plane{k}", 3, R * P) for k in range(1, N + 1)],
             disc_m=ca.SX.sym("disc_m", R, K),
             edge_m=ca.SX.sym("edge_m", R, E),
+            piece_m=ca.SX.sym("piece_m", R, P),
             pair_m=ca.SX.sym("pair_m", R, R),
         )
 
@@ -337,7 +362,8 @@ class _Symbols:
         return ca.vertcat(
             ca.vec(self.x0), ca.vec(self.u0), *[ca.vec(r_) for r_ in self.ref],
             ca.vec(self.heading), *[ca.vec(o) for o in self.obs], self.obs_r, *self.edges,
-            ca.vec(self.disc_m), ca.vec(self.edge_m), ca.vec(self.pair_m),
+            *[ca.vec(q) for q in self.planes],
+            ca.vec(self.disc_m), ca.vec(self.edge_m), ca.vec(self.piece_m), ca.vec(self.pair_m),
         )  # fmt: skip
 
 
@@ -369,15 +395,17 @@ class LevelPlanner:
     step_s: float
     bounds: Array
     settings: PlannerSettings = field(default_factory=PlannerSettings)
-    #: Disc and edge slots (grown by :meth:`solve` when more obstacles are within reach).
+    #: Disc, edge and piece slots (grown by :meth:`solve` when more are within reach).
     slots: int = 0
     edge_slots: int = 0
+    piece_slots: int = 0
     _previous: Array | None = field(default=None, init=False)
     _previous_t0: float = field(default=0.0, init=False)
 
     def __post_init__(self) -> None:
         self.slots = self.slots or self.settings.obstacle_slots
         self.edge_slots = self.edge_slots or self.settings.edge_slots
+        self.piece_slots = self.piece_slots or self.settings.piece_slots
         self._radii = np.array([m.radius_m for m in self.models])
         self._travel = (
             np.array([m.v_max_mps for m in self.models]) * self.step_s * self.settings.knots
@@ -409,7 +437,7 @@ class LevelPlanner:
     def _of_shape(self, part: str, build: Callable[[], _T]) -> _T:
         """``part`` of this planner's shape, built by ``build`` unless it was built before."""
         shape = (self.models, self.step_s, tuple(float(b) for b in self.bounds),
-                 self.settings, self.slots, self.edge_slots)  # fmt: skip
+                 self.settings, self.slots, self.edge_slots, self.piece_slots)  # fmt: skip
         return _shared(shape, part, build)
 
     def _options(self, nlp: _Nlp, *, warm: bool) -> dict[str, Any]:
@@ -425,7 +453,7 @@ class LevelPlanner:
         a slack :math:`\\sigma_{ik} \\ge 0` (a pair's by :math:`\\sigma_{ik} + \\sigma_{jk}`),
         priced :math:`w_\\sigma (\\sigma + \\sigma^2)` (:data:`SLACK_WEIGHT`)."""
         N, R = self.settings.knots, self.robots
-        v = _Symbols.of(N, self.slots, self.edge_slots, R)
+        v = _Symbols.of(N, self.slots, self.edge_slots, self.piece_slots, R)
         rows, rk4 = _Rows(), rk4_step(self.step_s)
         for k in range(N + 1):
             if k < N:  # the dynamics to the next stage first, as the stage detection expects
@@ -456,7 +484,7 @@ class LevelPlanner:
             rows.add(v.S[k + 1][:, i] - step, 0.0, 0.0, ("dyn", i), k)
 
     def _clearances(self, rows: _Rows, v: _Symbols, k: int, *, soft: bool) -> None:
-        """Knot ``k``'s clearance rows to disc slots, edge slots and the level's other bases,
+        """Knot ``k``'s clearance rows to disc slots, piece slots and the level's other bases,
         with their reference cost (and the slacks' price, ``soft``)."""
         s = self.settings
 
@@ -476,6 +504,10 @@ class LevelPlanner:
                 d = p - (a + t * ab)
                 gap = ca.dot(d, d) - (r + v.edge_m[i, e]) ** 2
                 rows.add(with_slacks(gap, i), 0.0, ca.inf, ("edge", i, e), k)
+            for e in range(self.piece_slots):
+                plane = v.planes[k - 1][:, i * self.piece_slots + e]
+                gap = ca.dot(plane[:2], p) - plane[2] - (r + v.piece_m[i, e])
+                rows.add(with_slacks(gap, i), 0.0, ca.inf, ("piece", i, e), k)
             rows.cost += s.w_ref * ca.sumsqr(p - v.ref[i][:, k])
             if soft:
                 rows.cost += SLACK_WEIGHT * (v.L[k][i] + v.L[k][i] ** 2)
@@ -539,14 +571,16 @@ class LevelPlanner:
             self._soft = self._of_shape("soft", lambda: self._nlp(soft=True))
         return self._soft
 
-    def _fit(self, discs: int, edges: int) -> None:
-        """Rebuild with more slots if ``discs`` or ``edges`` do not fit (never fewer: the warm
-        start of a planner is worth more than a smaller NLP)."""
+    def _fit(self, discs: int, edges: int, pieces: int) -> None:
+        """Rebuild with more slots if ``discs``, ``edges`` or ``pieces`` do not fit (never
+        fewer: the warm start of a planner is worth more than a smaller NLP)."""
         s = self.settings
         slots = max(self.slots, bucket(discs, s.obstacle_slots, s.max_obstacle_slots))
         edge_slots = max(self.edge_slots, bucket(edges, s.edge_slots, s.max_edge_slots))
-        if (slots, edge_slots) != (self.slots, self.edge_slots):
-            self.slots, self.edge_slots = slots, edge_slots
+        piece_slots = max(self.piece_slots, bucket(pieces, s.piece_slots, s.max_piece_slots))
+        shape = (slots, edge_slots, piece_slots)
+        if shape != (self.slots, self.edge_slots, self.piece_slots):
+            self.slots, self.edge_slots, self.piece_slots = shape
             self._previous = self._duals = None
             self._build()
 
@@ -609,9 +643,9 @@ class LevelPlanner:
             guesses.append((X, np.column_stack([v, np.diff(theta) / self.step_s])))
         return guesses
 
-    def margins(self, states: Array, slots: Obstacles) -> tuple[Array, Array, Array]:
+    def margins(self, states: Array, slots: Obstacles) -> tuple[Array, Array, Array, Array]:
         r"""The margin of every clearance of this solve: to disc slots (R, K), edge slots
-        (R, E) and the level's other bases (R, R).
+        (R, E), piece slots (R, P: unused ones ``m``) and the level's other bases (R, R).
 
         It is the settings' margin ``m``, unless a base starts with less: then it is the present
         clearance ``c`` less :data:`MARGIN_GIVE_M`, :math:`\min(m, c - \epsilon)`, so the plan
@@ -628,24 +662,37 @@ class LevelPlanner:
         edges = slots.edges
         closest = closest_on_segments(xy, edges[:, 0], edges[:, 1])
         edge = norms(xy[:, None] - closest) - radii[:, None]
+        piece = np.full((xy.shape[0], self.piece_slots), np.inf)
+        if slots.pieces:
+            piece[:, : len(slots.pieces)] = slots.piece_clearance(xy)[0] - radii[:, None]
         pair_reach = radii[:, None] + radii[None]
         pair = norms(xy[:, None] - xy[None]) - pair_reach
         return (
             np.maximum(np.minimum(m, disc - give), give - reach),
             np.maximum(np.minimum(m, edge - give), give - radii[:, None]),
+            np.maximum(np.minimum(m, piece - give), give - radii[:, None]),
             np.maximum(np.minimum(m, pair - give), give - pair_reach),
         )
 
     def _parameters(
-        self, states: Array, controls: Array, refs: Array, heading: Array, slots: Obstacles
+        self,
+        states: Array,
+        controls: Array,
+        refs: Array,
+        heading: Array,
+        slots: Obstacles,
+        guesses: Array,
     ) -> Array:
-        """The NLP's parameter vector (:meth:`_Symbols.parameters`) of a solve."""
+        """The NLP's parameter vector (:meth:`_Symbols.parameters`) of a solve; the pieces'
+        half-planes from the knots of ``guesses`` (R, N+1, 2)."""
+        planes = slots.planes(guesses, self.piece_slots)  # (R, N+1, E, 3)
         return np.concatenate(
             [
                 states.T.ravel(order="F"), controls.T.ravel(order="F"),
                 *[r.T.ravel(order="F") for r in refs], heading.ravel(order="F"),
                 *[o.T.ravel(order="F") for o in slots.paths], slots.radii_m,
                 slots.edges.reshape(-1),
+                *[planes[:, k].reshape(-1) for k in range(1, planes.shape[1])],
                 *[m.ravel(order="F") for m in self.margins(states, slots)],
             ]
         )  # fmt: skip
@@ -674,6 +721,28 @@ class LevelPlanner:
             ok = bool(np.all(g >= nlp.lbg - 1e-5) and np.all(g <= nlp.ubg + 1e-5))
         return ok, status, sol, int(stats.get("iter_count", 0))
 
+    def _first_of(
+        self,
+        attempts: list[
+            tuple[str, Callable[[], list[tuple[Array, Array]]], tuple[Array, Array] | None]
+        ],
+        p: Array,
+        controls: Array,
+    ) -> tuple[bool, _Nlp, str, dict[str, Any], int, int]:
+        """The attempts in turn until one converges: whether one did, its NLP, status and
+        solution, and the iterations and attempts spent."""
+        iterations, tried = 0, 0
+        ok, nlp, status, sol = False, self._hard, "", dict[str, Any]()
+        for attempt, guess, lam in attempts:
+            tried += 1
+            nlp = self._hard if attempt in ("warm", "cold") else self._relaxed()
+            x0 = np.clip(nlp.pack(guess(), controls), nlp.lbw, nlp.ubw)
+            ok, status, sol, its = self._attempt(attempt, nlp, x0, p, lam)
+            iterations += its
+            if ok:
+                break
+        return ok, nlp, status, sol, iterations, tried
+
     def solve(
         self,
         t0_s: float,
@@ -697,23 +766,27 @@ class LevelPlanner:
             self._radii + s.margin_m,
             s.max_obstacle_slots,
             s.max_edge_slots,
+            s.max_piece_slots,
         )
-        self._fit(near.radii_m.shape[0], near.edges.shape[0])
+        self._fit(near.radii_m.shape[0], near.edges.shape[0], len(near.pieces))
         slots = near.padded(self.slots, self.edge_slots)
         heading = np.stack([goal_headings, heading_on.astype(float)])
-        p = self._parameters(states, controls, refs, heading, slots)
         shift = self._shift(t0_s)
         warm = None if shift is None else self._shifted_guess(shift, states)
 
         @cache
-        def reference() -> list[tuple[Array, Array]]:  # made only if a cold attempt runs
+        def reference() -> list[tuple[Array, Array]]:
             return self._reference_guess(states, refs)
+
+        # Every attempt keeps the knots behind the half-planes of the references: the chord's
+        # side of every piece (a previous plan's would hold the plan to its own side for good).
+        p = self._parameters(states, controls, refs, heading, slots, refs)
 
         # (attempt, its guess, its initial multipliers): warm from the shifted plan (IPOPT also
         # from the shifted multipliers), cold from the references, then the relaxed NLP from the
         # shifted plan if there is one, else from the references.
         Guess = Callable[[], list[tuple[Array, Array]]]
-        attempts: list[tuple[str, Guess, tuple[Array, Array] | None]] = []
+        attempts: list[_Attempt] = []
         if warm is not None and shift is not None:
             duals = self._shifted_duals(shift) if s.nlp_solver == "ipopt" else None
             attempts.append(("warm", lambda: warm, duals))
@@ -722,19 +795,24 @@ class LevelPlanner:
         if s.nlp_solver != "ipopt":
             attempts.append(("rescue", reference, None))
         start = time.perf_counter()
-        iterations, tried = 0, 0
-        ok, nlp, status, sol = False, self._hard, "", dict[str, Any]()
-        for attempt, guess, lam in attempts:
-            tried += 1
-            nlp = self._hard if attempt in ("warm", "cold") else self._relaxed()
-            x0 = np.clip(nlp.pack(guess(), controls), nlp.lbw, nlp.ubw)
-            ok, status, sol, its = self._attempt(attempt, nlp, x0, p, lam)
-            iterations += its
-            if ok:
-                break
-        wall_ms = (time.perf_counter() - start) * 1e3
+        ok, nlp, status, sol, iterations, tried = self._first_of(attempts, p, controls)
         w = np.asarray(sol["x"]).ravel() if ok else np.zeros(0)
         relaxed = ok and nlp.slack(w) > RELAXED_SLACK
+        for _ in range(PLANE_ROUNDS if slots.pieces else 0):
+            if not relaxed:
+                break
+            # Short of a clearance: perhaps only of a guess's half-planes. Plan again behind
+            # the planes of the plan found, from it.
+            found = nlp.unpack(w)
+            same: Guess = partial(list, found)
+            again: list[_Attempt] = [("warm", same, None), ("relaxed", same, None)]
+            p = self._parameters(states, controls, refs, heading, slots,
+                                 np.stack([X[:, :2] for X, _ in found]))  # fmt: skip
+            ok, nlp, status, sol, its, n = self._first_of(again, p, controls)
+            iterations, tried = iterations + its, tried + n
+            w = np.asarray(sol["x"]).ravel() if ok else np.zeros(0)
+            relaxed = ok and nlp.slack(w) > RELAXED_SLACK
+        wall_ms = (time.perf_counter() - start) * 1e3
         result = SolveStats(ok, status, iterations, wall_ms, dropped, tried, relaxed)
         if not ok:
             self._previous = self._duals = None

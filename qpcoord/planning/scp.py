@@ -501,6 +501,7 @@ class LevelSCP:
                 np.concatenate([obstacles.paths, X[others, :, :2]]),
                 np.concatenate([obstacles.radii_m, radius[others]]),
                 obstacles.edges,
+                obstacles.pieces,
             )
             one = slice(i, i + 1)
             plans, stats = self._own_nlp(int(i)).solve(

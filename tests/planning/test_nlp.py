@@ -371,19 +371,27 @@ def test_only_obstacles_the_horizon_can_reach_take_slots_and_the_rest_is_counted
     still = np.repeat(np.array([[2.5, 0.0], [4.0, 0.0]])[:, None], N + 1, axis=1)
     coming = np.linspace([4.0, 1.0], [2.0, 1.0], N + 1)[None]
     obstacles = Obstacles(np.concatenate([still, coming]), np.full(3, 0.2))
-    disc, _ = obstacles.reachable(start, travel, extra)
+    disc, _, _ = obstacles.reachable(start, travel, extra)
     # 2.5 - 0.2 - 0.35 = 1.95 <= 3; 4 - 0.55 = 3.45 > 3; the coming one ends 2.24 - 0.55 away.
     np.testing.assert_allclose(disc[:2], [3.0 - 1.95, 3.0 - 3.45])
     assert disc[2] > 0
-    kept, dropped = obstacles.within_reach(start, travel, extra, max_slots=8, max_edges=8)
+    kept, dropped = obstacles.within_reach(
+        start, travel, extra, max_slots=8, max_edges=8, max_pieces=8
+    )
     assert kept.radii_m.shape == (2,) and dropped == 0
-    kept, dropped = obstacles.within_reach(start, travel, extra, max_slots=1, max_edges=8)
+    kept, dropped = obstacles.within_reach(
+        start, travel, extra, max_slots=1, max_edges=8, max_pieces=8
+    )
     # The deepest within reach stays: the coming disc (3 - 1.69 = 1.31 against 1.05).
     assert dropped == 1 and kept.paths[0, -1, 0] == 2.0
-    # An edge: reachable by its distance, not by its endpoints'.
-    wall = Obstacles(np.zeros((0, N + 1, 2)), np.zeros(0), np.array([[[2.0, -5.0], [2.0, 5.0]]]))
-    _, edge = wall.reachable(start, travel, extra)
+    # An edge, and a piece (a wall's segment, a rack): reachable by their distance, not by
+    # their vertices'.
+    segment = np.array([[2.0, -5.0], [2.0, 5.0]])
+    rack = np.array([[2.5, -3.0], [3.3, -3.0], [3.3, 3.0], [2.5, 3.0]])
+    wall = Obstacles(np.zeros((0, N + 1, 2)), np.zeros(0), segment[None], pieces=(segment, rack))
+    _, edge, piece = wall.reachable(start, travel, extra)
     np.testing.assert_allclose(edge, [3.0 - (2.0 - 0.35)])
+    np.testing.assert_allclose(piece, [3.0 - (2.0 - 0.35), 3.0 - (2.5 - 0.35)])
 
 
 def test_a_planner_grows_its_slots_to_every_obstacle_within_reach() -> None:
@@ -409,8 +417,11 @@ def test_a_planner_grows_its_slots_to_every_obstacle_within_reach() -> None:
 
 
 def test_a_polygon_is_kept_clear_as_a_polygon() -> None:
-    """A long wall across half the way: the plan keeps ``r + margin`` from its edges at every
-    knot (no sampled discs with gaps between them) and goes around its end."""
+    """A long wall across half the way: the plan keeps ``r + margin`` from it at every knot
+    (no sampled discs with gaps between them) and goes around its end, although the reference
+    it starts from clips the wall: kept off by its edges, and by the half-planes of its one
+    convex piece (which the reference's knots inside the margin give planes no plan can keep:
+    solved again behind its own)."""
     m = CATALOG["scout2"]
     planner = LevelPlanner((m,), H, BOUNDS, PlannerSettings(knots=N))
     wall = np.array([[1.0, -3.0], [1.2, -3.0], [1.2, 0.4], [1.0, 0.4]])
@@ -429,3 +440,14 @@ def test_a_polygon_is_kept_clear_as_a_polygon() -> None:
     d, _ = polygon_distance(knots, wall)
     assert d.min() >= m.radius_m + planner.settings.margin_m - 1e-5
     assert knots[:, 1].max() > 0.4 + m.radius_m  # around the wall's end
+    by_planes = LevelPlanner((m,), H, BOUNDS, PlannerSettings(knots=N))
+    pieces = Obstacles(np.zeros((0, N + 1, 2)), np.zeros(0), edges, (wall,))
+    plans, stats = by_planes.solve(
+        0.0, start, np.zeros((1, 2)), ref, np.zeros(1), np.zeros(1), pieces
+    )
+    assert plans is not None and not stats.relaxed, stats
+    assert by_planes.edge_slots == 0 and by_planes.piece_slots > 0
+    knots = plans[0].states[:, :2]
+    d, _ = polygon_distance(knots, wall)
+    assert d.min() >= m.radius_m + planner.settings.margin_m - 1e-5
+    assert knots[:, 1].max() > 0.4 + m.radius_m
