@@ -156,8 +156,8 @@ class PartsAgent:
     def settled(self, dt_s: float) -> bool:
         return self.base.settled(dt_s) and self.arm.at_goal(self.method.heading_tolerance)
 
-    def reroute(self, centres: Array, radii_m: Array) -> bool:
-        return self.base.reroute(centres, radii_m)
+    def reroute(self, centres: Array, radii_m: Array, *, fallback: bool = True) -> bool:
+        return self.base.reroute(centres, radii_m, fallback=fallback)
 
     def shortcut(self, accept: Callable[[Array], bool], slack: float, min_gain_m: float,
                  centres: Array, radii_m: Array) -> bool:  # fmt: skip

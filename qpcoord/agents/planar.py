@@ -176,7 +176,7 @@ class PlanarAgent(ABC):
             self.state, self.goal, self.goal_heading_rad, self.model, self.method, dt_s
         )
 
-    def reroute(self, centres: Array, radii_m: Array) -> bool:
+    def reroute(self, centres: Array, radii_m: Array, *, fallback: bool = True) -> bool:
         # A base that follows its plan within its pass radius (a tracked unicycle) keeps that
         # much more from the blockers where a path does: a detour that threads a gap barely
         # wider than the robot is one it cannot follow. Where no path keeps all of it, the
@@ -191,6 +191,8 @@ class PlanarAgent(ABC):
             if found is not None:
                 self._lay(found)
                 return True
+        if not fallback:
+            return False
         # Even a straight path is a new chord: a stuck chord can be bunched in a pocket of
         # Eq. 3 with a free way out (the ranges it is laid with then keep it straight).
         self._lay(np.stack([here, self.goal]).astype(float))

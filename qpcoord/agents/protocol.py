@@ -208,11 +208,11 @@ class Agent(Protocol):
         arm at its goal), whatever its speed."""
         ...
 
-    def reroute(self, centres: Array, radii_m: Array) -> bool:
+    def reroute(self, centres: Array, radii_m: Array, *, fallback: bool = True) -> bool:
         """Lay its chord anew along the guidance path from where it stands, around the static
         obstacles and the discs ``centres`` (K, 2), ``radii_m`` (K,); whether it found one (where
-        none exists a planar chord is laid straight to the goal; a configuration chord keeps its
-        shape)."""
+        none exists a planar chord is laid straight to the goal, unless not ``fallback``: then
+        it keeps its chord; a configuration chord keeps its shape)."""
         ...
 
     def shortcut(self, accept: Callable[[Array], bool], slack: float, min_gain_m: float,

@@ -194,7 +194,7 @@ class UnifiedAgent:
             self.state, self.goal, self.goal_heading_rad, self.model, self.method, dt_s
         ) and self.arm.at_goal(self.method.heading_tolerance)
 
-    def reroute(self, centres: Array, radii_m: Array) -> bool:
+    def reroute(self, centres: Array, radii_m: Array, *, fallback: bool = True) -> bool:
         """A configuration chord keeps its shape: the arm's posture along it is the plan."""
         return False
 

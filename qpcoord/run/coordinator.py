@@ -146,11 +146,13 @@ class Coordinator:
         self._planners = LevelPlanners(self.dt_s, self.world.bounds, self._planner_settings)
         window = m.deadlock_window
         self._deadlocks = (
-            DeadlockMonitor(n, self._d_r, DeadlockSettings(window_s=window), self._ranked)
+            DeadlockMonitor(
+                n, self._d_r, DeadlockSettings(window_s=window), self._ranked, self.world
+            )
             if window > 0
             else None
         )
-        self._shortcuts = ShortcutMonitor(n, self.dt_s) if window > 0 else None
+        self._shortcuts = ShortcutMonitor(n, self.dt_s, world=self.world) if window > 0 else None
         self._recorder = Recorder(self.agents)
 
     def _agent(self, name: str) -> Agent:

@@ -18,6 +18,14 @@ become the clearances the path keeps (:mod:`qpcoord.agents.fields`), so that Eq.
 the new chord back into the pocket. Its window then starts over; a resolution *counts*
 (``deadlocks_resolved``) when the robot gains ``progress_m`` within the next window.
 
+**Parked across its way.** A robot at home (settled, or pushed off its goal by less than its
+radius) beside a static obstacle, closer to it than the stuck robot's width plus the guidance
+margin, that the stuck robot's chord passes within ``d_r`` of is a blocker too, however far
+ahead: a robot parked in an aisle the chord runs through leaves a gap the chord squeezes into
+and the robot cannot pass, and the robot stands where it is, out of ``2 d_r`` of it, its plan
+unable to reach the gap (a warehouse's last Scout, metres short of a Xavier parked in the aisle
+its chord takes: it stood there for a minute).
+
 **Parked blockers are remembered.** A robot settled at its goal that has blocked a robot once
 stays among that robot's blockers at every later reroute, for as long as it stays settled, even
 when the robot has backed away out of ``2 d_r`` of it. Without that memory a robot in a gap
@@ -56,7 +64,34 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from qpcoord.agents.protocol import Agent
-from qpcoord.geometry import Array
+from qpcoord.geometry import Array, Index, Mask, closest_on_segments
+from qpcoord.planning.guidance import GUIDANCE_MARGIN_M
+from qpcoord.world.obstacles import ObstacleField
+from qpcoord.world.static import StaticWorld
+
+
+def beside_obstacles(world: StaticWorld, positions: Array, radii: Array, others: Index,
+                     room_m: float) -> Mask:  # fmt: skip
+    """Which of the robots ``others`` (K,) stand less than ``room_m`` from a static obstacle (a
+    circle or a polygon, not the world's walls), footprint to footprint: a robot parked there
+    closes the passage on that side to anyone wider than ``room_m``."""
+    if others.size == 0 or not (world.polygons or world.circle_radii_m.size):
+        return np.zeros(others.size, bool)
+    field = ObstacleField(disc_centres=world.circle_centres, disc_radii_m=world.circle_radii_m,
+                          polygons=world.polygons, polygon_stack=world.polygon_stack)  # fmt: skip
+    clearance, _ = field.clearance(positions[others], 0.0)
+    return np.asarray(clearance.min(axis=1) - radii[others] < room_m)
+
+
+def chord_gaps(agent: Agent, positions: Array, radii: Array, i: int, others: Index) -> Array:
+    """How close robot ``i``'s chord, from where it stands, passes the robots ``others`` (K,)
+    standing where they are, footprint to footprint: (K,)."""
+    path = np.vstack([positions[i], agent.base_chord[agent.chord.pursued :]])
+    if others.size == 0 or path.shape[0] < 2:
+        return np.full(others.size, np.inf)
+    closest = closest_on_segments(positions[others], path[:-1], path[1:])  # (K, P-1, 2)
+    reach = np.linalg.norm(closest - positions[others][:, None], axis=2).min(axis=1)
+    return np.asarray(reach - radii[others] - radii[i])
 
 
 @dataclass(frozen=True)
@@ -76,6 +111,8 @@ class DeadlockMonitor:
     settings: DeadlockSettings = field(default_factory=DeadlockSettings)
     #: Per robot, whether its priority is automatic (and may be revised); none by default.
     ranked: Sequence[bool] = ()
+    #: The static world, for robots parked beside its obstacles (none: that rule is off).
+    world: StaticWorld | None = None
     resolved: Array = field(init=False)
     detected: Array = field(init=False)
     swaps: int = field(init=False, default=0)
@@ -121,6 +158,7 @@ class DeadlockMonitor:
             gaps = np.linalg.norm(positions - positions[i], axis=1) - radii - radii[i]
             near = {j for j in range(len(agents)) if j != i and gaps[j] < 2 * self.d_r_m}
             home = {j for j in range(len(agents)) if j != i and (settled[j] or pushed[j])}
+            near |= self._parked_ahead(a, positions, radii, i, home)
             self._parked_blockers[i] = (self._parked_blockers[i] | near) & home
             blockers = sorted(near | self._parked_blockers[i])
             self.detected[i] += 1
@@ -135,6 +173,20 @@ class DeadlockMonitor:
             a.reroute(positions[blockers], radii[blockers])
             self._pending[i] = a.chord is not before
             self._best[i], self._since[i] = distance, t_s
+
+    def _parked_ahead(
+        self, agent: Agent, positions: Array, radii: Array, i: int, home: set[int]
+    ) -> set[int]:
+        """The robots at home beside a static obstacle, leaving robot ``i`` no room to pass on
+        that side, that its chord, from where it stands, passes within ``d_r`` of (footprint to
+        footprint): parked across its way, however far ahead."""
+        if self.world is None:
+            return set()
+        parked = np.array(sorted(home), np.intp)
+        room = 2.0 * radii[i] + GUIDANCE_MARGIN_M
+        parked = parked[beside_obstacles(self.world, positions, radii, parked, room)]
+        gaps = chord_gaps(agent, positions, radii, i, parked)
+        return {int(j) for j in parked[gaps < self.d_r_m]}
 
     def _swap_priority(self, i: int, blockers: list[int], agents: Sequence[Agent]) -> None:
         """Swap priorities with the highest automatically ranked blocker that outranks ``i``

@@ -15,6 +15,15 @@ longer by more than ``slack`` times the path plus ``min_gain_m``, and the path i
 chord is laid anew along it (:meth:`~qpcoord.agents.protocol.Agent.shortcut`; counted in
 ``shortcuts``).
 
+**Detours around the parked.** A robot whose chord passes closer than the guidance margin
+(footprint to footprint) to a robot that has settled beside a static obstacle -- closer to it
+than the robot's width plus the guidance margin, so that side is closed: the rest of an aisle
+beside a robot parked in it -- is rerouted at its check, among the static obstacles and the
+settled robots, without waiting to be stuck (:mod:`qpcoord.run.deadlocks`): parked robots do
+not move, and the shortest way that passes them is the way to take. Where that way does not
+exist the chord is kept. Counted with the shortcuts, and backed off like them. In open space,
+and along the world's walls, a chord passes a parked robot as before: repulsion bends it.
+
 A shortcut that was wrong -- the chord bends into a detour again because something did need
 it -- must not repeat every second: after its ``k``-th shortcut a robot waits ``every_s 2^k``
 before the next check (exponential backoff).
@@ -37,7 +46,10 @@ from functools import partial
 import numpy as np
 
 from qpcoord.agents.protocol import Agent
-from qpcoord.geometry import Array, points_at_arc_lengths, polyline_length
+from qpcoord.geometry import Array, Index, points_at_arc_lengths, polyline_length
+from qpcoord.planning.guidance import GUIDANCE_MARGIN_M
+from qpcoord.run.deadlocks import beside_obstacles, chord_gaps
+from qpcoord.world.static import StaticWorld
 
 
 @dataclass(frozen=True)
@@ -63,6 +75,8 @@ class ShortcutMonitor:
     robots: int
     dt_s: float
     settings: ShortcutSettings = field(default_factory=ShortcutSettings)
+    #: The static world, for robots parked beside its obstacles (none: that rule is off).
+    world: StaticWorld | None = None
     taken: Array = field(init=False)
 
     def __post_init__(self) -> None:
@@ -80,14 +94,31 @@ class ShortcutMonitor:
         positions = np.array([a.state.position for a in agents])
         radii = np.array([a.model.radius_m for a in agents])
         s = self.settings
+        parked = np.flatnonzero(settled)
         for i in due:
             if settled[i]:
+                continue
+            if self._parked_across(agents[i], positions, radii, i, parked):
+                if agents[i].reroute(positions[settled], radii[settled], fallback=False):
+                    self.taken[i] += 1
+                self._not_before[i] = step + self._every * 2 ** int(self.taken[i])
                 continue
             accept = partial(self.clear, i=i, agents=agents, settled=settled)
             if agents[i].shortcut(accept, s.slack, s.min_gain_m, positions[settled],
                                   radii[settled]):  # fmt: skip
                 self._not_before[i] = step + self._every * 2 ** int(self.taken[i])
                 self.taken[i] += 1
+
+    def _parked_across(
+        self, agent: Agent, positions: Array, radii: Array, i: int, parked: Index
+    ) -> bool:
+        """Whether robot ``i``'s chord passes closer than the guidance margin to a settled
+        robot that leaves it no room beside a static obstacle (module docstring)."""
+        if self.world is None or parked.size == 0:
+            return False
+        room = 2.0 * radii[i] + GUIDANCE_MARGIN_M
+        narrow = parked[beside_obstacles(self.world, positions, radii, parked, room)]
+        return bool((chord_gaps(agent, positions, radii, i, narrow) < GUIDANCE_MARGIN_M).any())
 
     def clear(self, path: Array, i: int, agents: Sequence[Agent], settled: Array) -> bool:
         """Whether robot ``i`` can run ``path`` at top speed keeping ``clearance_m`` from every

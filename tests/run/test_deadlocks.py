@@ -205,3 +205,43 @@ def test_a_robot_held_in_a_corridor_gets_through_after_a_reroute() -> None:
     freed = solve(s, "qp")
     assert freed.metrics.success and freed.metrics.collisions == 0
     assert freed.deadlocks_resolved is not None and freed.deadlocks_resolved.sum() >= 1
+
+
+def two_lanes(update: str) -> dict:
+    """Two lanes 1.2 m wide either side of a rack; a Xavier parked in the middle of the upper
+    one, which leaves 0.3 m either side: a Scout whose shortest way runs along that lane has to
+    take the lower one."""
+    rack = [[-4.0, -0.4], [4.0, -0.4], [4.0, 0.4], [-4.0, 0.4]]
+    robots = [
+        {"name": "parked", "model": "xavier", "priority": 1, "start": [0.0, 1.0, 0.0],
+         "goal": [0.0, 1.0, 0.0]},
+        {"name": "scout", "model": "scout2", "priority": 2, "start": [-6.5, 1.0, 0.0],
+         "goal": [6.5, 1.0, 0.0]},
+    ]  # fmt: skip
+    return scenario_dict(
+        name="lanes", time={"dt": 0.1, "limit": 60.0}, robots=robots,
+        world={"bounds": [-7.5, -1.6, 7.5, 1.6], "obstacles": [{"polygon": rack}]},
+        method={"update": update},
+    )  # fmt: skip
+
+
+def test_a_robot_parked_across_the_way_far_ahead_is_a_blocker() -> None:
+    """The Scout's chord runs along the upper lane through the parked Xavier, which leaves it no
+    room beside the rack; the monitor counts the Xavier among the blockers while the Scout is
+    still metres short of it, so the reroute takes the lower lane."""
+    scenario = parse_scenario(two_lanes("qp"))
+    agents = make_agents(scenario, "qp", StaticWorld.from_spec(scenario.world))
+    monitor = DeadlockMonitor(len(agents), d_r_m=0.3, settings=DeadlockSettings(window_s=1.0),
+                              world=StaticWorld.from_spec(scenario.world))  # fmt: skip
+    scout = agents[1]
+    assert isinstance(scout, PlanarAgent)
+    assert np.abs(scout.chord.poses[:, 1] - 1.0).max() < 1e-9  # along the upper lane
+    monitor.check(0.0, agents, 0.1)
+    monitor.check(1.5, agents, 0.1)  # no progress for a window: stuck, 6 m short of it
+    assert monitor.detected[1] == 1
+    assert scout.chord.poses[:, 1].min() < -0.4  # rerouted along the lower lane
+
+
+def test_a_scout_behind_a_robot_parked_in_its_lane_takes_the_other_and_arrives() -> None:
+    result = solve(parse_scenario(two_lanes("qp")))
+    assert result.robot_metrics[1].reached and result.metrics.collisions == 0

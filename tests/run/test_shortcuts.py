@@ -85,3 +85,33 @@ def test_a_circle_swap_no_longer_drives_the_loop() -> None:
     assert result.metrics.success and result.metrics.collisions == 0
     assert result.metrics.makespan_s < 15.0
     assert max(r.path_ratio for r in result.robot_metrics) < 1.5
+
+
+def test_a_chord_through_a_parked_robot_is_rerouted_without_waiting_to_be_stuck() -> None:
+    """The two lanes of tests/run/test_deadlocks.py: at its first check the Scout, whose chord
+    runs along the upper lane through the Xavier parked beside the rack, is rerouted along the
+    lower lane. With the lower lane closed too there is no way round, and its chord is kept;
+    without the rack (nothing beside the Xavier but the world's wall) the rule leaves the chord
+    to repulsion, as before."""
+    from tests.run.test_deadlocks import two_lanes
+
+    for case in ("open lane", "both closed", "no rack"):
+        data = two_lanes("qp")
+        if case == "both closed":
+            data["world"]["obstacles"].append(
+                {"polygon": [[-0.2, -1.6], [0.2, -1.6], [0.2, -0.4], [-0.2, -0.4]]}
+            )
+        if case == "no rack":
+            data["world"]["obstacles"] = []
+        scenario = parse_scenario(data)
+        world = StaticWorld.from_spec(scenario.world)
+        agents = make_agents(scenario, "qp", world)
+        monitor = ShortcutMonitor(len(agents), 0.1, world=world)
+        scout = agents[1]
+        before = scout.chord
+        assert np.abs(before.poses[:, 1] - 1.0).max() < 1e-9  # along the upper lane
+        monitor.check(monitor._every - 1, agents)  # the Scout's turn
+        if case == "open lane":
+            assert scout.chord.poses[:, 1].min() < -0.4 and monitor.taken[1] == 1
+        else:
+            assert scout.chord is before and monitor.taken[1] == 0
