@@ -132,33 +132,42 @@ def replan(
     (``sequential``).
     """
     counts = ReplanCounts()
+    at = _Replan(robots, static, t_s, planners, goal_tolerance_m)
     for level in sorted({r.priority for r in robots}):
         mine = [r for r in robots if r.priority == level and r.base is not None]
         if mine:
-            counts += _plan_level(mine, robots, level, static, t_s, planners, goal_tolerance_m)
+            counts += _plan_level(mine, level, at)
     return counts
 
 
-def _plan_level(
-    group: list[PlanningRobot],
-    robots: list[PlanningRobot],
-    level: int,
-    static: Obstacles,
-    t_s: float,
-    planners: LevelPlanners,
-    goal_tolerance_m: float,
-) -> ReplanCounts:
+@dataclass(frozen=True)
+class _Replan:
+    """What every level of one replan is planned with (:func:`replan`'s arguments)."""
+
+    robots: list[PlanningRobot]
+    static: Obstacles
+    t_s: float
+    planners: LevelPlanners
+    goal_tolerance_m: float
+
+    @property
+    def times(self) -> Array:
+        """The horizon's knot times (N+1,)."""
+        s = self.planners.settings
+        return np.asarray(self.t_s + self.planners.step_s * np.arange(s.knots + 1, dtype=float))
+
+
+def _plan_level(group: list[PlanningRobot], level: int, at: _Replan) -> ReplanCounts:
     """Plans for ``group``, the planned bases of ``level``: together, or for a level of more
     than ``max_coupled`` bases with ``large_levels: sequential``, in turn -- each base by its
     own NLP, in index order (one Gauss-Seidel sweep), around the level's other bases as planned
     so far: those before it by the plans just made, those after it by their last plans
     (standing where they are before their first). Every NLP is then as small as a lone base's,
     and none of them couples the level's bases."""
-    s = planners.settings
-    args = (robots, level, static, t_s, planners, goal_tolerance_m)
+    s = at.planners.settings
     if len(group) <= s.max_coupled or s.large_levels == "scp":
-        return _plan_together(group, *args)
-    times: Array = t_s + planners.step_s * np.arange(s.knots + 1, dtype=float)
+        return _plan_together(group, level, at)
+    times = at.times
     for r in group:
         assert r.base is not None
         if r.base.plan is not None:
@@ -167,26 +176,19 @@ def _plan_level(
             r.future = np.repeat(r.state.position[None], s.knots + 1, axis=0)
     counts = ReplanCounts()
     for r in group:
-        counts += _plan_together([r], *args)
+        counts += _plan_together([r], level, at)
     return counts
 
 
-def _plan_together(
-    group: list[PlanningRobot],
-    robots: list[PlanningRobot],
-    level: int,
-    static: Obstacles,
-    t_s: float,
-    planners: LevelPlanners,
-    goal_tolerance_m: float,
-) -> ReplanCounts:
+def _plan_together(group: list[PlanningRobot], level: int, at: _Replan) -> ReplanCounts:
     """Plans for ``group``, bases of ``level``, as one problem; counts a failed or relaxed solve.
     Obstacles: the futures of higher levels (their plans, just made, or the predictions of
     robots that follow chords) and of the level's other robots (chord predictions, and the
     plans of bases planned in turn)."""
+    robots, static, t_s, planners = at.robots, at.static, at.t_s, at.planners
     s = planners.settings
     N, h = s.knots, planners.step_s
-    times: Array = t_s + h * np.arange(N + 1, dtype=float)
+    times = at.times
     mine = {r.index for r in group}
     futures = [
         (future, r.model.radius_m)
@@ -210,7 +212,7 @@ def _plan_together(
     # 1.0 where the goal lies within the horizon: the NLP's parameter value for its heading.
     goal_in_reach = np.array(
         [
-            np.linalg.norm(ref[-1] - r.path[-1]) <= goal_tolerance_m
+            np.linalg.norm(ref[-1] - r.path[-1]) <= at.goal_tolerance_m
             for ref, r in zip(refs, group, strict=True)
         ],
         float,

@@ -171,9 +171,12 @@ class Obstacles:
         """The discs and the pieces -- or without pieces, the edges -- within reach (see
         :meth:`reachable`), the deepest first, at most ``max_slots``, ``max_edges`` and
         ``max_pieces``; and how many within reach did not fit."""
-        disc, edge, piece = self.reachable(starts, travel_m, extra_m)
-        if self.pieces:
-            edge = np.full(0, -np.inf)
+        disc = self._disc_depths(starts, travel_m, extra_m).max(axis=1, initial=-np.inf)
+        piece = self._piece_depths(starts, travel_m, extra_m).max(axis=1, initial=-np.inf)
+        edge = (
+            np.full(0, -np.inf) if self.pieces
+            else self._edge_depths(starts, travel_m, extra_m).max(axis=1, initial=-np.inf)
+        )  # fmt: skip
         discs = np.argsort(-disc, kind="stable")[: int(np.count_nonzero(disc >= 0))]
         edges = np.argsort(-edge, kind="stable")[: int(np.count_nonzero(edge >= 0))]
         pieces = np.argsort(-piece, kind="stable")[: int(np.count_nonzero(piece >= 0))]

@@ -64,23 +64,31 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from qpcoord.agents.protocol import Agent
-from qpcoord.geometry import Array, Index, Mask, closest_on_segments
+from qpcoord.geometry import Array, Index, closest_on_segments
 from qpcoord.planning.guidance import GUIDANCE_MARGIN_M
 from qpcoord.world.obstacles import ObstacleField
 from qpcoord.world.static import StaticWorld
 
 
-def beside_obstacles(world: StaticWorld, positions: Array, radii: Array, others: Index,
-                     room_m: float) -> Mask:  # fmt: skip
-    """Which of the robots ``others`` (K,) stand less than ``room_m`` from a static obstacle (a
-    circle or a polygon, not the world's walls), footprint to footprint: a robot parked there
-    closes the passage on that side to anyone wider than ``room_m``."""
+def obstacle_gaps(world: StaticWorld, positions: Array, radii: Array, others: Index) -> Array:
+    """How far the robots ``others`` (K,) stand from the nearest static obstacle (a circle or a
+    polygon, not the world's walls), footprint to footprint: (K,), ``inf`` with none. A robot
+    parked less than a robot's width from one closes the passage on that side to it."""
     if others.size == 0 or not (world.polygons or world.circle_radii_m.size):
-        return np.zeros(others.size, bool)
+        return np.full(others.size, np.inf)
     field = ObstacleField(disc_centres=world.circle_centres, disc_radii_m=world.circle_radii_m,
                           polygons=world.polygons, polygon_stack=world.polygon_stack)  # fmt: skip
     clearance, _ = field.clearance(positions[others], 0.0)
-    return np.asarray(clearance.min(axis=1) - radii[others] < room_m)
+    return np.asarray(clearance.min(axis=1) - radii[others])
+
+
+def parked_across(agent: Agent, positions: Array, radii: Array, i: int, parked: Index,
+                  parked_gaps: Array, within_m: float) -> Index:  # fmt: skip
+    """The robots of ``parked`` (their :func:`obstacle_gaps`, ``parked_gaps``) that leave
+    robot ``i`` no room beside an obstacle -- less than its width plus the guidance margin --
+    and that its chord, from where it stands, passes within ``within_m`` of."""
+    narrow = parked[parked_gaps < 2.0 * radii[i] + GUIDANCE_MARGIN_M]
+    return narrow[chord_gaps(agent, positions, radii, i, narrow) < within_m]
 
 
 def chord_gaps(agent: Agent, positions: Array, radii: Array, i: int, others: Index) -> Array:
@@ -183,10 +191,9 @@ class DeadlockMonitor:
         if self.world is None:
             return set()
         parked = np.array(sorted(home), np.intp)
-        room = 2.0 * radii[i] + GUIDANCE_MARGIN_M
-        parked = parked[beside_obstacles(self.world, positions, radii, parked, room)]
-        gaps = chord_gaps(agent, positions, radii, i, parked)
-        return {int(j) for j in parked[gaps < self.d_r_m]}
+        gaps = obstacle_gaps(self.world, positions, radii, parked)
+        return {int(j) for j in parked_across(agent, positions, radii, i, parked, gaps,
+                                              self.d_r_m)}  # fmt: skip
 
     def _swap_priority(self, i: int, blockers: list[int], agents: Sequence[Agent]) -> None:
         """Swap priorities with the highest automatically ranked blocker that outranks ``i``

@@ -46,9 +46,9 @@ from functools import partial
 import numpy as np
 
 from qpcoord.agents.protocol import Agent
-from qpcoord.geometry import Array, Index, points_at_arc_lengths, polyline_length
+from qpcoord.geometry import Array, points_at_arc_lengths, polyline_length
 from qpcoord.planning.guidance import GUIDANCE_MARGIN_M
-from qpcoord.run.deadlocks import beside_obstacles, chord_gaps
+from qpcoord.run.deadlocks import obstacle_gaps, parked_across
 from qpcoord.world.static import StaticWorld
 
 
@@ -95,10 +95,16 @@ class ShortcutMonitor:
         radii = np.array([a.model.radius_m for a in agents])
         s = self.settings
         parked = np.flatnonzero(settled)
+        parked_gaps = (
+            obstacle_gaps(self.world, positions, radii, parked) if self.world is not None
+            else np.full(parked.size, np.inf)
+        )  # fmt: skip
         for i in due:
             if settled[i]:
                 continue
-            if self._parked_across(agents[i], positions, radii, i, parked):
+            across = parked_across(agents[i], positions, radii, i, parked, parked_gaps,
+                                   GUIDANCE_MARGIN_M)  # fmt: skip
+            if across.size:
                 if agents[i].reroute(positions[settled], radii[settled], fallback=False):
                     self.taken[i] += 1
                 self._not_before[i] = step + self._every * 2 ** int(self.taken[i])
@@ -108,17 +114,6 @@ class ShortcutMonitor:
                                   radii[settled]):  # fmt: skip
                 self._not_before[i] = step + self._every * 2 ** int(self.taken[i])
                 self.taken[i] += 1
-
-    def _parked_across(
-        self, agent: Agent, positions: Array, radii: Array, i: int, parked: Index
-    ) -> bool:
-        """Whether robot ``i``'s chord passes closer than the guidance margin to a settled
-        robot that leaves it no room beside a static obstacle (module docstring)."""
-        if self.world is None or parked.size == 0:
-            return False
-        room = 2.0 * radii[i] + GUIDANCE_MARGIN_M
-        narrow = parked[beside_obstacles(self.world, positions, radii, parked, room)]
-        return bool((chord_gaps(agent, positions, radii, i, narrow) < GUIDANCE_MARGIN_M).any())
 
     def clear(self, path: Array, i: int, agents: Sequence[Agent], settled: Array) -> bool:
         """Whether robot ``i`` can run ``path`` at top speed keeping ``clearance_m`` from every
